@@ -1,0 +1,26 @@
+# greenbody_dem: the contact law (the one implementation both calibrate and the
+# DEM use), the law tester, and the DEM engine. Must never see deal.II.
+file(GLOB_RECURSE dem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER dem_sources EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(greenbody_dem STATIC ${dem_sources})
+target_include_directories(greenbody_dem PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(greenbody_dem
+  PUBLIC greenbody_common Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE greenbody_warnings)
+
+add_executable(greenbody-dem main.cpp)
+target_link_libraries(greenbody-dem PRIVATE greenbody_dem greenbody_warnings)
+
+# Enforce the module boundary: dem must build without deal.II. Fail the
+# configure step if anything in dem/ includes a deal.II header, and check at
+# build time that no deal.II library reached the link line.
+file(GLOB_RECURSE dem_all_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(f ${dem_all_files})
+  file(STRINGS ${f} bad REGEX "#[ \t]*include[ \t]*[<\"]deal\\.II/")
+  if(bad)
+    message(FATAL_ERROR "dem/ must not include deal.II headers: ${f}: ${bad}")
+  endif()
+endforeach()
+add_custom_command(TARGET greenbody-dem POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:greenbody-dem> -P ${CMAKE_SOURCE_DIR}/cmake/check_no_dealii.cmake
+  VERBATIM)

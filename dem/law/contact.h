@@ -1,0 +1,95 @@
+#pragma once
+// Geometry, kinematics, per-contact history and response of one contact.
+// Shared by every normal model; see contact_law.h for the law itself.
+//
+// Conventions (DESIGN.md): SI units; h is the approach (h = R1 + R2 - |x1 - x2|,
+// positive when the bodies overlap); F_N > 0 is compressive (repulsive),
+// F_N < 0 is bonded tension.
+#include <Eigen/Core>
+#include <limits>
+
+namespace greenbody::dem {
+
+using Vec3 = Eigen::Vector3d;
+
+// The pair as the law sees it. Unequal pairs map through the effective radius
+// R* = R1 R2/(R1+R2); a wall is the limit R2 -> inf (R* = R1, m* = m1).
+struct ContactPair {
+  double effective_radius = 0;  // R* [m]
+  double effective_mass = 0;    // m* [kg] (only the viscous damping uses it)
+  double friction = 0;          // Coulomb coefficient of this pair (walls have their own)
+  bool bonding = true;          // may this contact form an adhesive bond?
+
+  // R_ref = 2 R*: the granule radius of the equivalent equal pair, the length
+  // the tabulated law is made dimensionless with (equal pair: R_ref = R).
+  double reference_radius() const { return 2.0 * effective_radius; }
+
+  static ContactPair particles(double R1, double R2, double m1, double m2, double friction,
+                               bool bonding = true);
+  static ContactPair wall(double R, double m, double friction, bool bonding = false);
+};
+
+// What the integrator knows of the contact at the end of a step.
+struct ContactKinematics {
+  double approach = 0;                        // h [m]
+  double approach_rate = 0;                   // dh/dt [m/s] (> 0 closing), for damping
+  Vec3 normal = Vec3::UnitZ();                // unit normal, from body 2 to body 1
+  Vec3 tangential_increment = Vec3::Zero();   // relative tangential displacement of 1 w.r.t. 2 in this step [m]
+  Vec3 tangential_velocity = Vec3::Zero();    // relative tangential velocity [m/s], for damping
+};
+
+enum class Branch : int {
+  separated = 0,   // no force
+  loading = 1,     // virgin (plastic) loading, h >= h_max
+  unloading = 2,   // elastic unloading / reloading, h_r < h < h_max
+  tension = 3,     // bonded, h <= h_r
+};
+enum class BondState : int { none = 0, intact = 1, broken = 2 };
+
+// The elastic unloading branch belonging to one h_max:
+//   F = F_max xi^n, a = a_max xi^m, xi = (h - h_r)/(h_max - h_r)  (Thornton & Ning
+// 1998 have n = 3/2, m = 1/2; FE curves give n(h_max), m(h_max)).
+struct UnloadingBranch {
+  double h_max = 0, residual_approach = 0, force_max = 0, contact_radius_max = 0;
+  double force_exponent = 1.5, radius_exponent = 0.5;
+  double secant_stiffness() const;
+};
+
+// Tension envelope of a bond made at h_max, as a function of the opening
+// s = h_r - h >= 0: linear (stiffness k) to the pull-off force at s_peak, then
+// linear softening to zero at s_fail; the work of separation is the area under it.
+struct BondEnvelope {
+  double pull_off_force = 0;       // F_b [N]
+  double stiffness = 0;            // k [N/m]
+  double failure_opening = 0;      // s_fail [m]
+  double tangential_strength = 0;  // F_tb [N]
+  double peak_opening() const { return stiffness > 0 ? pull_off_force / stiffness : 0; }
+  double envelope(double opening) const;  // tension (>= 0) on the virgin envelope
+};
+
+// Everything a contact remembers between steps. Branch data that depend only
+// on h_max are cached here and recomputed only when h_max grows.
+struct ContactHistory {
+  double h_max = 0;
+  UnloadingBranch unloading;
+  BondState bond = BondState::none;
+  BondEnvelope bond_envelope;
+  double bond_opening_max = 0;   // largest opening reached past the peak (damage)
+  Vec3 tangential_force = Vec3::Zero();  // elastic (spring) part, stored as force
+  double tangential_stiffness = 0;       // k_t of the step that stored it
+};
+
+struct ContactResponse {
+  double normal_force = 0;            // F_N [N], elastic-plastic + bond + damping
+  Vec3 tangential_force = Vec3::Zero();  // F_T [N] on body 1
+  double contact_radius = 0;          // a [m]
+  double contact_radius_slope = 0;    // da/dh on the current branch [-]
+  double normal_stiffness = 0;        // dF_N/dh of the current branch [N/m]
+  double tangential_stiffness = 0;    // k_t [N/m]
+  double tangential_cap = 0;          // Coulomb (+ bond) limit applied to |F_T| [N]
+  Branch branch = Branch::separated;
+  bool bond_broke = false;            // the bond broke in this evaluation
+  bool sliding = false;               // |F_T| was capped
+};
+
+}  // namespace greenbody::dem

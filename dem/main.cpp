@@ -1,0 +1,34 @@
+// greenbody-dem: the contact law, its tester and (later) the DEM of die
+// compaction and crushing. A thin shell over the greenbody_dem library.
+#include <CLI/CLI.hpp>
+
+#include "common/cli.h"
+#include "dem/cli/commands.h"
+
+int main(int argc, char** argv) {
+  using namespace greenbody;
+  CLI::App app{"greenbody DEM: contact law tester and tables (the DEM of compaction and crushing follows)",
+               "greenbody-dem"};
+  app.require_subcommand(1);
+
+  const config::Schema test_schema = dem::law_test_schema();
+  cli::CaseOptions test_options;
+  auto* test = app.add_subcommand("law-test", "Drive one contact through a prescribed history of h and u_t; "
+                                              "writes law_test.csv, summary.json");
+  cli::add_case_options(*test, test_options, test_schema);
+
+  const config::Schema table_schema = dem::law_table_schema();
+  cli::CaseOptions table_options;
+  auto* table = app.add_subcommand("law-table", "Sample an analytic preset onto the tables of a contact_law.h5");
+  cli::add_case_options(*table, table_options, table_schema);
+
+  return cli::run_tool(app, argc, argv, [&] {
+    const std::string command = cli::command_line(argc, argv);
+    if (test->parsed()) {
+      const auto c = cli::load_case(test_options, test_schema);
+      return dem::run_law_test(c, io::OutputDir(test_options.out_dir), command);
+    }
+    const auto c = cli::load_case(table_options, table_schema);
+    return dem::run_law_table(c, io::OutputDir(table_options.out_dir), command);
+  });
+}

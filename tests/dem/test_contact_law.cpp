@@ -1,0 +1,366 @@
+// Verification of the contact law (issue 2, point 7): closed-form values,
+// continuity at every branch switch, no ratchet, dissipation >= 0, a bond
+// breaks once, tabulated == preset, Coulomb cap, wall == huge particle.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dem/law/law_tester.h"
+#include "law_fixtures.h"
+
+namespace greenbody::dem {
+namespace {
+using namespace testing;
+
+constexpr double E = 1.0e9, nu = 0.3;
+const double E_star = E / (2 * (1 - nu * nu));
+
+double hertz_force(double h, double R_star) { return 4.0 / 3.0 * E_star * std::sqrt(R_star) * std::pow(h, 1.5); }
+
+TEST(Hertz, ClosedFormForceAndContactRadius) {
+  const ContactLaw law = hertz_law();
+  // Unequal pair: R* = R1 R2/(R1+R2).
+  for (const double R2 : {R, 3 * R}) {
+    const ContactPair pair = ContactPair::particles(R, R2, mass, mass, 0.5);
+    const double R_star = R * R2 / (R + R2);
+    for (const double x : {1e-4, 1e-3, 1e-2, 0.1}) {
+      ContactHistory history;
+      ContactKinematics k;
+      k.approach = x * R;
+      const auto r = law.evaluate(pair, k, history);
+      EXPECT_NEAR(r.normal_force / hertz_force(k.approach, R_star), 1.0, 1e-13);
+      EXPECT_NEAR(r.contact_radius / std::sqrt(R_star * k.approach), 1.0, 1e-13);
+      EXPECT_NEAR(r.normal_stiffness / (2 * E_star * std::sqrt(R_star * k.approach)), 1.0, 1e-13);
+    }
+  }
+}
+
+TEST(Hertz, UnloadingRetracesLoading) {
+  const ContactLaw law = hertz_law();
+  Probe p{law, equal_pair()};
+  p.at(0.05 * R);
+  for (const double x : {0.04, 0.02, 0.001}) {
+    const auto r = p.at(x * R);
+    EXPECT_EQ(r.branch, Branch::unloading);
+    EXPECT_NEAR(r.normal_force / hertz_force(x * R, R / 2), 1.0, 1e-12);
+  }
+  EXPECT_EQ(p.at(-1e-9).branch, Branch::separated);
+}
+
+TEST(Hertz, MindlinTangentialStiffness) {
+  const ContactLaw law = hertz_law();
+  Probe p{law, equal_pair(0.5)};
+  const double h = 0.01 * R;
+  p.at(h);
+  const double u = 1e-12;
+  const auto r = p.at(h, u);
+  const double G_star = E / (4 * (1 + nu) * (2 - nu));
+  const double k_t = 8 * G_star * std::sqrt(R / 2 * h);
+  EXPECT_NEAR(-r.tangential_force.x() / (k_t * u), 1.0, 1e-12);
+  EXPECT_FALSE(r.sliding);
+}
+
+TEST(ElasticPlasticAdhesive, ReducesToHertzAndToStoraakers) {
+  const ContactLaw law = elastic_plastic_law();
+  const auto par = example_parameters();
+  const double R_star = R / 2;
+  const double p_y = par.hardness_factor * par.yield_stress_Pa;
+  // Below the point where Hertz's mean pressure reaches p_y, the law is Hertz.
+  const double h_p = R_star * std::pow(3 * M_PI * p_y / (4 * E_star), 2);
+  Probe small{law, equal_pair()};
+  const auto rs = small.at(0.5 * h_p);
+  EXPECT_NEAR(rs.normal_force / hertz_force(0.5 * h_p, R_star), 1.0, 1e-13);
+  EXPECT_NEAR(rs.contact_radius / std::sqrt(R_star * 0.5 * h_p), 1.0, 1e-13);
+  // Fully plastic: F = 3 sigma_y pi a^2, a^2 = 2 c^2 R* h (Storåkers et al.).
+  Probe large{law, equal_pair()};
+  const double h = 0.3 * R;
+  const auto rl = large.at(h);
+  const double a2 = 2 * par.plastic_radius_factor * R_star * h;
+  EXPECT_NEAR(rl.normal_force / (p_y * M_PI * a2), 1.0, 1e-13);
+  EXPECT_NEAR(rl.contact_radius / std::sqrt(a2), 1.0, 1e-13);
+}
+
+TEST(ElasticPlasticAdhesive, ThorntonNingUnloading) {
+  const ContactLaw law = elastic_plastic_law();
+  Probe p{law, equal_pair()};
+  const double h_max = 0.2 * R;
+  const auto top = p.at(h_max);
+  const double h_r = h_max - 3 * top.normal_force / (4 * E_star * top.contact_radius);
+  EXPECT_GT(h_r, 0.5 * h_max);  // mostly plastic: most of the approach stays
+  EXPECT_NEAR(p.history.unloading.residual_approach / h_r, 1.0, 1e-13);
+  // F = (4/3) E* sqrt(R_p) (h - h_r)^{3/2} with R_p = 4 E* a_max^3 / (3 F_max).
+  const double R_p = 4 * E_star * std::pow(top.contact_radius, 3) / (3 * top.normal_force);
+  for (const double f : {0.9, 0.5, 0.1}) {
+    const double h = h_r + f * (h_max - h_r);
+    const auto r = p.at(h);
+    EXPECT_NEAR(r.normal_force / (4.0 / 3.0 * E_star * std::sqrt(R_p) * std::pow(h - h_r, 1.5)), 1.0, 1e-12);
+    EXPECT_NEAR(r.contact_radius / std::sqrt(R_p * (h - h_r)), 1.0, 1e-12);
+  }
+}
+
+// ---------------------------------------------------------------- all families
+struct Family {
+  const char* name;
+  ContactLaw law;
+};
+std::vector<Family> families() {
+  const ContactLaw epa = elastic_plastic_law();
+  return {{"hertz_mindlin", hertz_law()}, {"elastic_plastic_adhesive", epa}, {"tabulated", tabulated_from(epa)}};
+}
+
+// |F(h + eps) - F(h - eps)| relative to F's scale must vanish with eps: a jump
+// would stay finite. Each switch is probed on a fresh copy of the history.
+TEST(AllFamilies, ForceIsContinuousAtEveryBranchSwitch) {
+  for (auto& [name, law] : families()) {
+    SCOPED_TRACE(name);
+    Probe p{law, equal_pair()};
+    const double h_max = 0.2 * R;
+    const double F_max = p.at(h_max).normal_force;
+    const double eps = 1e-10 * R;
+    const double tol = 1e-5 * F_max;
+    const auto jump_across = [&](double h_switch) {
+      Probe a = p, b = p;
+      return std::abs(a.at(h_switch + eps).normal_force - b.at(h_switch - eps).normal_force);
+    };
+    // loading -> unloading at h_max
+    EXPECT_LT(jump_across(h_max), tol);
+    const double h_r = p.history.unloading.residual_approach;
+    // unloading -> tension (or separation) at h_r
+    EXPECT_LT(jump_across(h_r), tol) << "at h_r";
+    if (p.history.bond == BondState::intact) {
+      const auto& env = p.history.bond_envelope;
+      EXPECT_LT(jump_across(h_r - env.peak_opening()), tol) << "at the pull-off peak";
+    }
+    // Along virgin loading (the presets' elastic -> plastic kinks) in fine steps.
+    // Steps of 1e-4 in h change F by <= 1.5e-4 F and a by <= 0.75e-4 a on any
+    // power-law stretch (exponents <= 3/2); a jump would exceed the bound.
+    Probe fresh{law, equal_pair()};
+    auto previous = fresh.at(1e-5 * R);
+    for (double x = 1e-5; x < 0.3; x *= 1.0 + 1e-4) {
+      const auto r = fresh.at(x * R);
+      ASSERT_LT(std::abs(r.normal_force - previous.normal_force), 4e-4 * r.normal_force) << "F jumps at h/R = " << x;
+      ASSERT_LT(std::abs(r.contact_radius - previous.contact_radius), 4e-4 * r.contact_radius)
+          << "a jumps at h/R = " << x;
+      previous = r;
+    }
+  }
+}
+
+TEST(AllFamilies, ReloadingReturnsToTheLoadingCurveWithoutRatchet) {
+  for (auto& [name, law] : families()) {
+    SCOPED_TRACE(name);
+    Probe cycled{law, equal_pair()}, monotonic{law, equal_pair()};
+    const double h_max = 0.15 * R;
+    const double F_top = cycled.at(h_max).normal_force;
+    for (int cycle = 0; cycle < 5; ++cycle) {
+      cycled.at(0.5 * h_max);
+      EXPECT_NEAR(cycled.at(h_max).normal_force / F_top, 1.0, 1e-12);
+    }
+    for (const double x : {0.16, 0.2, 0.25}) {
+      EXPECT_NEAR(cycled.at(x * R).normal_force / monotonic.at(x * R).normal_force, 1.0, 1e-12);
+    }
+  }
+}
+
+// Sum of |F dh| + |F_T du| along the path: the scale of the quadrature error.
+double gross_work(const std::vector<LawTestRecord>& r) {
+  double w = 0;
+  for (std::size_t i = 1; i < r.size(); ++i)
+    w += std::abs(r[i].response.normal_force * (r[i].approach - r[i - 1].approach)) +
+         std::abs(r[i].response.tangential_force.x() * (r[i].tangential_displacement - r[i - 1].tangential_displacement));
+  return w;
+}
+
+TEST(AllFamilies, ClosedCyclesDissipateNonNegativeEnergy) {
+  std::mt19937_64 rng(20261212);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (auto& [name, law] : families()) {
+    SCOPED_TRACE(name);
+    const ContactPair pair = equal_pair(0.5);
+    // A plastic cycle: load, partial unload, deeper load, back to zero force.
+    LoadProgram prog;
+    prog.approach = {0, 0.1 * R, 0.05 * R, 0.2 * R, 0.0};
+    prog.tangential_displacement = {0, 0, 0, 0, 0};
+    const auto plastic = run_law_test(law, pair, prog);
+    const double W = work_done(plastic);
+    // Trapezoidal quadrature of a closed path: error ~ 1/steps^2 of the gross work.
+    EXPECT_GE(W, -1e-5 * gross_work(plastic));
+    if (std::string(name) != "hertz_mindlin") {
+      EXPECT_GT(W, 0.0);
+    }
+    // Random closed normal/tangential cycles (the path returns to its start).
+    for (int trial = 0; trial < 20; ++trial) {
+      LoadProgram random;
+      random.approach.assign(1, 0.0);
+      random.tangential_displacement.assign(1, 0.0);
+      for (int k = 0; k < 6; ++k) {
+        random.approach.push_back(0.25 * R * uniform(rng));
+        random.tangential_displacement.push_back(0.01 * R * (uniform(rng) - 0.5));
+      }
+      random.approach.push_back(0);
+      random.tangential_displacement.push_back(0);
+      random.steps_per_segment = 400;
+      const auto rec = run_law_test(law, pair, random);
+      EXPECT_GE(work_done(rec), -1e-5 * gross_work(rec)) << "trial " << trial;
+    }
+    // A purely elastic cycle between h_r and h_max returns what it stores.
+    Probe top{law, pair};
+    top.at(0.1 * R);
+    const double h_r = top.history.unloading.residual_approach;
+    LoadProgram elastic;
+    elastic.approach = {0, 0.1 * R, h_r + 0.3 * (0.1 * R - h_r), 0.1 * R};
+    elastic.tangential_displacement = {0, 0, 0, 0};
+    elastic.steps_per_segment = 2000;
+    auto rec = run_law_test(law, pair, elastic);
+    rec.erase(rec.begin(), rec.begin() + elastic.steps_per_segment);  // drop the virgin loading
+    const double scale = rec.front().response.normal_force * (0.1 * R - h_r);
+    EXPECT_NEAR(work_done(rec) / scale, 0.0, 1e-6);
+  }
+}
+
+TEST(BondedFamilies, BondBreaksExactlyOnceAndThenCarriesNoTension) {
+  for (auto& [name, law] : families()) {
+    if (std::string(name) == "hertz_mindlin") continue;
+    SCOPED_TRACE(name);
+    LoadProgram prog;
+    const double h_max = 0.2 * R;
+    const double h_r = [&] {
+      Probe p{law, equal_pair()};
+      p.at(h_max);
+      return p.history.unloading.residual_approach;
+    }();
+    // load, pull past failure, press again (elastic), pull again, press deeper, pull.
+    prog.approach = {0, h_max, h_r - 0.05 * R, 0.8 * h_max, h_r - 0.05 * R, 1.2 * h_max, h_r - 0.1 * R};
+    prog.tangential_displacement = std::vector<double>(prog.approach.size(), 0.0);
+    prog.steps_per_segment = 1000;
+    const auto rec = run_law_test(law, equal_pair(), prog);
+    int breaks = 0, tension_steps = 0;
+    bool broken = false;
+    for (const auto& r : rec) {
+      breaks += r.response.bond_broke;
+      if (broken) {
+        ASSERT_GE(r.response.normal_force, 0.0) << "tension after the bond broke, step " << r.step;
+      }
+      broken = broken || r.bond == BondState::broken;
+      tension_steps += r.response.branch == Branch::tension;
+    }
+    EXPECT_EQ(breaks, 1);
+    EXPECT_GT(tension_steps, 10);
+  }
+}
+
+TEST(ElasticPlasticAdhesive, PullOffAndWorkOfSeparationFollowTheBondParameters) {
+  const auto par = example_parameters();
+  const ContactLaw law = elastic_plastic_law(par);
+  for (const double x_max : {0.05, 0.1, 0.2, 0.3}) {
+    Probe p{law, equal_pair()};
+    const auto top = p.at(x_max * R);
+    const double area = M_PI * top.contact_radius * top.contact_radius;
+    const double h_r = p.history.unloading.residual_approach;
+    double pull_off = 0, work = 0, h_prev = h_r, F_prev = 0;
+    for (double s = 0; s < 0.05 * R; s += 1e-6 * R) {
+      const auto r = p.at(h_r - s);
+      pull_off = std::max(pull_off, -r.normal_force);
+      work += 0.5 * (F_prev + r.normal_force) * ((h_r - s) - h_prev);  // tension times opening: -F dh >= 0
+      F_prev = r.normal_force;
+      h_prev = h_r - s;
+      if (r.branch == Branch::separated) break;
+    }
+    EXPECT_NEAR(pull_off / (par.bond_strength_Pa * area), 1.0, 1e-3) << x_max;
+    EXPECT_NEAR(work / (par.bond_energy_J_per_m2 * area), 1.0, 1e-3) << x_max;
+  }
+}
+
+TEST(Tabulated, ReproducesThePresetItWasSampledFrom) {
+  const ContactLaw preset = elastic_plastic_law();
+  const ContactLaw table = tabulated_from(preset);
+  double worst = 0;
+  // Same size as sampled, and another size (self-similar scaling through R_ref).
+  for (const double radius : {R, 0.37 * R}) {
+    const ContactPair pair = ContactPair::particles(radius, radius, mass, mass, 0.5);
+    for (double x_max = 1e-3; x_max <= 0.5; x_max *= 1.137) {
+      Probe a{preset, pair}, b{table, pair};
+      const auto compare = [&](double h) {
+        const auto ra = a.at(h), rb = b.at(h);
+        const double scale = std::max(std::abs(ra.normal_force), 1e-300);
+        worst = std::max(worst, std::abs(rb.normal_force - ra.normal_force) / scale);
+        if (ra.contact_radius > 0)
+          worst = std::max(worst, std::abs(rb.contact_radius - ra.contact_radius) / ra.contact_radius);
+        EXPECT_EQ(ra.branch, rb.branch);
+      };
+      compare(x_max * radius);  // loading
+      const double h_r = a.history.unloading.residual_approach;
+      for (const double f : {0.9, 0.5, 0.1}) compare(h_r + f * (x_max * radius - h_r));  // unloading
+      if (radius == R) {
+        compare(h_r - 0.5 * a.history.bond_envelope.peak_opening());  // bonded tension
+      }
+    }
+  }
+  // The worst case of log-log interpolation: the preset's kinks (elastic ->
+  // transitional at h_p, transitional -> fully plastic at h_y) inside a segment.
+  const auto par = example_parameters();
+  const double p_y = par.hardness_factor * par.yield_stress_Pa;
+  const double x_p = 0.5 * std::pow(3 * M_PI * p_y / (4 * E_star), 2);
+  const double x_y = x_p * std::pow(2 * par.plastic_radius_factor, 2);
+  const ContactPair pair = equal_pair();
+  for (const double kink : {x_p, x_y}) {
+    for (double d = -2e-3; d <= 2e-3; d += 1e-4) {
+      Probe a{preset, pair}, b{table, pair};
+      const double h = kink * std::exp(d) * R;
+      const auto ra = a.at(h), rb = b.at(h);
+      worst = std::max({worst, std::abs(rb.normal_force / ra.normal_force - 1),
+                        std::abs(rb.contact_radius / ra.contact_radius - 1)});
+    }
+  }
+  EXPECT_LT(worst, 1e-4);
+  std::cout << "worst relative difference tabulated vs preset: " << worst << "\n";
+}
+
+TEST(AllFamilies, TangentialForceNeverExceedsItsCap) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (auto& [name, law] : families()) {
+    SCOPED_TRACE(name);
+    LoadProgram prog;
+    prog.approach.assign(1, 0.0);
+    prog.tangential_displacement.assign(1, 0.0);
+    for (int k = 0; k < 30; ++k) {
+      prog.approach.push_back(0.25 * R * (uniform(rng) - 0.05));
+      prog.tangential_displacement.push_back(0.02 * R * (uniform(rng) - 0.5));
+    }
+    int sliding = 0;
+    for (const auto& r : run_law_test(law, equal_pair(0.3), prog)) {
+      ASSERT_LE(r.response.tangential_force.norm(), r.response.tangential_cap * (1 + 1e-12) + 1e-300)
+          << "step " << r.step;
+      if (r.bond != BondState::intact) {
+        ASSERT_LE(r.response.tangential_force.norm(), 0.3 * std::max(r.response.normal_force, 0.0) * (1 + 1e-12) + 1e-300);
+      }
+      sliding += r.response.sliding;
+    }
+    EXPECT_GT(sliding, 0);  // the program does reach the cap
+  }
+}
+
+TEST(AllFamilies, WallIsTheLimitOfAVeryLargeSecondParticle) {
+  for (auto& [name, law] : families()) {
+    SCOPED_TRACE(name);
+    const ContactPair wall = ContactPair::wall(R, mass, 0.4, true);
+    const ContactPair huge = ContactPair::particles(R, 1e7 * R, mass, 1e21 * mass, 0.4, true);
+    LoadProgram prog;
+    prog.approach = {0, 0.1 * R, 0.03 * R, 0.2 * R, 0};
+    prog.tangential_displacement = {0, 0.002 * R, -0.001 * R, 0.003 * R, 0};
+    const auto rw = run_law_test(law, wall, prog);
+    const auto rh = run_law_test(law, huge, prog);
+    ASSERT_EQ(rw.size(), rh.size());
+    double F_scale = 0;
+    for (const auto& r : rw) F_scale = std::max(F_scale, std::abs(r.response.normal_force));
+    for (std::size_t i = 0; i < rw.size(); ++i) {
+      ASSERT_NEAR(rw[i].response.normal_force, rh[i].response.normal_force, 1e-6 * F_scale) << i;
+      ASSERT_NEAR(rw[i].response.tangential_force.x(), rh[i].response.tangential_force.x(), 1e-6 * F_scale) << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace greenbody::dem
