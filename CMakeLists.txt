@@ -60,6 +60,11 @@ target_include_directories(greenbody_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(greenbody_hdf5 INTERFACE ${HDF5_C_LIBRARIES} MPI::MPI_C)
 target_compile_definitions(greenbody_hdf5 INTERFACE ${HDF5_DEFINITIONS} OMPI_SKIP_MPICXX)
 
+if(GREENBODY_WITH_FEM)
+  # At top level, so fem/ and calibrate/ both see deal.II's macros.
+  find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)
+endif()
+
 # ---------------------------------------------------------------- modules
 add_subdirectory(common)
 add_subdirectory(dem)

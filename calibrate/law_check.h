@@ -1,0 +1,35 @@
+#pragma once
+// `greenbody-calibrate check`: re-evaluate the law stored in a contact_law.h5
+// against the FE curves stored beside it, branch by branch. This is what CI
+// runs on a regenerated law: a law that drifted from its FE runs fails.
+#include <string>
+#include <vector>
+
+#include "common/law_file.h"
+
+namespace greenbody::calibrate {
+
+// Branch names of the residual table, in FePhase order.
+const std::vector<std::string>& law_branches();
+
+struct BranchResidual {
+  std::string run, branch;
+  int samples = 0;
+  double rms = 0;        // RMS(F_law - F_FE) / max |F_FE| of the run
+  double tolerance = 0;
+  bool passed() const { return samples == 0 || rms <= tolerance; }
+};
+
+struct CheckReport {
+  std::vector<BranchResidual> rows;
+  bool passed() const;
+  std::string table() const;  // one line per run and branch, for the terminal
+};
+
+// Drives the tabulated law of `law` through every /fe_runs/<name> approach
+// history (equal pair of the run's radius, no shear) and compares the normal
+// force per phase. Tolerances come from /fit/tolerance, unless a branch is in
+// `tolerance_override` (same order as law_branches(); NaN = use the file's).
+CheckReport check_law(const io::LawFile& law, const std::vector<double>& tolerance_override = {});
+
+}  // namespace greenbody::calibrate
