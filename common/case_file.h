@@ -46,6 +46,7 @@ struct Range {
 };
 
 enum class Kind { real, integer, boolean, string, real_list, string_list };
+// The alternatives are in the order of Kind: Kind(value.index()) is the value's kind.
 using Value = std::variant<double, long, bool, std::string, std::vector<double>, std::vector<std::string>>;
 
 struct KeySpec {

@@ -21,8 +21,9 @@ using h5::Object;
 
 // ---------------------------------------------------------------- the schema, shared by writer and reader
 
-const char* const known_law_families[] = {"tabulated", "hertz_mindlin", "elastic_plastic_adhesive"};
-const std::string tabulated = "tabulated";
+// "tabulated" carries the law as tables; the presets record only their parameters.
+const std::string law_families[] = {"tabulated", "hertz_mindlin", "elastic_plastic_adhesive"};
+const std::string& tabulated = law_families[0];
 
 const char* const none = "none";          // `units` of string data
 const char* const dimensionless = "1";    // `units` of pure numbers (UDUNITS spelling)
@@ -135,8 +136,9 @@ void write_contents(const Group& root, const LawFile& law) {
   put(parameters, "values", p.values, "see /parameters/units", "fitted values");
   put(parameters, "standard_errors", p.standard_errors, "see /parameters/units",
       "standard errors; +inf = not identifiable from the data");
-  put(parameters, "covariance", p.covariance, "units[i] * units[j]",
-      "covariance of the parameters, n x n", matrix_dims(p.covariance.size(), p.names.size(), p.names.size()));
+  const std::size_t n = p.names.size();
+  put(parameters, "covariance", p.covariance, "units[i] * units[j]", "covariance of the parameters, n x n",
+      matrix_dims(p.covariance.size(), n, n));
 
   const LawTables& t = law.tables;
   const Group tables = root.create_group("tables");
@@ -164,7 +166,8 @@ void write_contents(const Group& root, const LawFile& law) {
 
   const FitReport& f = law.fit;
   const Group fit = root.create_group("fit");
-  describe(fit, dimensionless, "relative RMS residual of the law per FE run and branch, and the tolerance per branch");
+  describe(fit, dimensionless,
+           "relative RMS residual of the law per FE run and branch, and the tolerance per branch");
   if (!is_empty(f)) {
     put(fit, "runs", f.runs, none, "FE runs (rows of rms)");
     put(fit, "branches", f.branches, none, "law branches (columns of rms)");
@@ -373,8 +376,9 @@ FitReport read_fit(const Group& g) {
   fit.runs = read_array<std::string>(g, "runs", {{any}, ""});
   fit.branches = read_array<std::string>(g, "branches", {{any}, ""});
   const hsize_t runs = fit.runs.size(), branches = fit.branches.size();
-  fit.rms = read_numbers(g, "rms", {{runs, branches}, "runs x branches, as " + g.path() + "/runs and " + g.path() + "/branches"},
-                         Range::non_negative);
+  const Shape runs_by_branches{{runs, branches},
+                               "runs x branches, from " + g.path() + "/runs and " + g.path() + "/branches"};
+  fit.rms = read_numbers(g, "rms", runs_by_branches, Range::non_negative);
   fit.tolerance = read_numbers(g, "tolerance", {{branches}, "one per entry of " + g.path() + "/branches"},
                                Range::non_negative);
   return fit;
@@ -405,10 +409,11 @@ LawFile read_contents(const Group& root) {
               ", but this greenbody supports schema_version " + std::to_string(law_schema_version) +
               " only");
   law.law_family = root.attribute<std::string>("law_family");
-  if (std::find(std::begin(known_law_families), std::end(known_law_families), law.law_family) ==
-      std::end(known_law_families))
-    root.fail("attribute law_family is '" + law.law_family +
-              "', expected tabulated, hertz_mindlin or elastic_plastic_adhesive");
+  if (std::find(std::begin(law_families), std::end(law_families), law.law_family) == std::end(law_families)) {
+    std::string known;
+    for (const std::string& family : law_families) known += (known.empty() ? "" : ", ") + family;
+    root.fail("attribute law_family is '" + law.law_family + "', expected one of " + known);
+  }
   law.units = root.attribute<std::string>("units");
   for (const ProvenanceField& field : provenance_fields)
     law.provenance.*field.value = root.attribute<std::string>(field.name);

@@ -1,6 +1,7 @@
 // The strict case-file layer: every user mistake must come back as an InputError
 // that names file, line, column and key and says how to fix it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -277,7 +278,7 @@ TEST(CaseFile, EffectiveCaseRoundTripsExactly) {
 }
 
 TEST(CaseFile, LoadReadsAFileAndNamesIt) {
-  const auto dir = std::filesystem::temp_directory_path() / "greenbody-test-case-file";
+  const auto dir = std::filesystem::temp_directory_path() / ("greenbody-test-case-file-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto file = dir / "case.toml";
   std::ofstream(file) << "[geometry]\nrefinement = 1\nfoo = 2\n";

@@ -364,3 +364,74 @@ TEST(AllFamilies, WallIsTheLimitOfAVeryLargeSecondParticle) {
 
 }  // namespace
 }  // namespace greenbody::dem
+
+namespace greenbody::dem {
+namespace {
+using namespace testing;
+
+// Two granules colliding head on, integrated with velocity Verlet (relative
+// coordinate, reduced mass); returns the coefficient of restitution.
+double restitution_of_impact(const ContactLaw& law, double speed) {
+  const ContactPair pair = equal_pair(0.0);
+  const double m_star = pair.effective_mass;
+  const double k_scale = law.max_stiffness(0.01 * R, pair);
+  const double dt = 0.002 * std::sqrt(m_star / k_scale) * 2 * M_PI;
+  ContactHistory history;
+  double h = 0, v = speed;  // v = dh/dt
+  double F = 0;
+  for (int step = 0; step < 10000000; ++step) {
+    v -= 0.5 * dt * F / m_star;
+    h += dt * v;
+    ContactKinematics k;
+    k.approach = h;
+    k.approach_rate = v;
+    F = h > 0 ? law.evaluate(pair, k, history).normal_force : 0.0;
+    v -= 0.5 * dt * F / m_star;
+    if (h < 0 && v < 0) return -v / speed;
+  }
+  return NAN;
+}
+
+// The damping coefficient scales with sqrt(k m*) and k ~ h^{1/2} for Hertz, so
+// the restitution is the same at every impact speed (Tsuji et al. 1992).
+TEST(Damping, HertzRestitutionIsIndependentOfImpactSpeed) {
+  const ContactLaw law = hertz_law(0.5);
+  const double e_slow = restitution_of_impact(law, 0.01);
+  const double e_fast = restitution_of_impact(law, 1.0);
+  std::cout << "restitution of LIGGGHTS-style Hertz damping, e = 0.5 set: " << e_slow << " at 0.01 m/s, " << e_fast
+            << " at 1 m/s\n";
+  EXPECT_NEAR(e_slow, e_fast, 2e-3);
+  // LIGGGHTS's sqrt(5/6) factor is the one that makes the set value come out.
+  EXPECT_NEAR(e_slow, 0.5, 2e-3);
+  EXPECT_NEAR(restitution_of_impact(hertz_law(1.0), 0.1), 1.0, 1e-4);  // undamped: elastic rebound
+}
+
+// Shearing a bonded contact in tension: the bond fails where the combined
+// criterion (T/F_b)^2 + (F_T/F_tb)^2 = 1 says (no friction in tension).
+TEST(ElasticPlasticAdhesive, BondedShearFailsOnTheCombinedCriterion) {
+  const ContactLaw law = elastic_plastic_law();
+  for (const double tension_fraction : {0.0, 0.5, 0.9}) {
+    Probe p{law, equal_pair(0.5)};
+    p.at(0.2 * R);
+    const double h_r = p.history.unloading.residual_approach;
+    const auto& env = p.history.bond_envelope;
+    const double h = h_r - tension_fraction * env.peak_opening();
+    const auto start = p.at(h);
+    const double T = std::max(-start.normal_force, 0.0);
+    const double expected = env.tangential_strength * std::sqrt(1 - std::pow(T / env.pull_off_force, 2)) +
+                            0.5 * std::max(start.normal_force, 0.0);
+    double F_before = 0;
+    bool broke = false;
+    for (int k = 1; k < 100000 && !broke; ++k) {
+      const auto r = p.at(h, k * 1e-6 * R);
+      broke = r.bond_broke;
+      if (!broke) F_before = r.tangential_force.norm();
+    }
+    ASSERT_TRUE(broke);
+    EXPECT_NEAR(F_before / expected, 1.0, 2e-3) << "tension fraction " << tension_fraction;
+    EXPECT_EQ(p.history.bond, BondState::broken);
+  }
+}
+
+}  // namespace
+}  // namespace greenbody::dem
