@@ -1,5 +1,7 @@
 #include "common/case_file.h"
 
+#include "common/json.h"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -63,27 +65,8 @@ std::string toml_real(double x) {
   return s;
 }
 
-std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
-          char escape[8];
-          std::snprintf(escape, sizeof escape, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(ch)));
-          out += escape;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out + "\"";
-}
+// JSON's string escapes are TOML's basic-string escapes.
+std::string toml_string(std::string_view s) { return io::json_quote(s); }
 
 template <class T, class Format>
 std::string toml_array(const std::vector<T>& items, Format format) {

@@ -24,6 +24,8 @@ class JsonObject {
   std::vector<std::pair<std::string, std::string>> members_;  // key, encoded value
 };
 
+// A double-quoted string with every control character escaped: valid JSON and
+// a valid TOML basic string alike (case_file.cpp writes TOML with it).
 std::string json_quote(std::string_view text);
 std::string json_number(double value);
 

@@ -8,6 +8,7 @@ function(greenbody_add_test_suite module)
   endif()
   add_executable(tests_${module} ${sources})
   target_link_libraries(tests_${module} PRIVATE ${ARGN} GTest::gtest_main greenbody_warnings)
+  target_include_directories(tests_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(tests_${module} PRIVATE
     GREENBODY_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GREENBODY_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(tests_${module} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}

@@ -9,26 +9,14 @@
 #include <vector>
 
 #include "common/errors.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 using namespace greenbody;
 
 namespace {
 
-// A fresh directory per test under the build tree; kept when the test fails.
-class Hdf5Test : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(GREENBODY_BINARY_DIR) / "test-scratch" / info->test_suite_name() / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  fs::path dir_;
-};
+class Hdf5Test : public greenbody::testing::ScratchDirTest {};
 
 // Runs f, which must throw E; returns the message.
 template <class E, class F>

@@ -20,6 +20,7 @@
 
 #include "common/errors.h"
 #include "common/hdf5.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 using namespace greenbody;
@@ -154,17 +155,11 @@ std::vector<std::string> directory_listing(const fs::path& dir) {
   return names;
 }
 
-class LawFileTest : public ::testing::Test {
+class LawFileTest : public greenbody::testing::ScratchDirTest {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(GREENBODY_BINARY_DIR) / "test-scratch" / info->test_suite_name() / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    ScratchDirTest::SetUp();
     file_ = dir_ / "contact_law.h5";
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
   }
 
   // Writes a good file, then changes it through the raw layer.
@@ -188,7 +183,7 @@ class LawFileTest : public ::testing::Test {
     }
   }
 
-  fs::path dir_, file_;
+  fs::path file_;
 };
 
 // Replaces dataset `name` of `group` by `data` with shape `dims`.
