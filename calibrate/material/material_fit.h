@@ -1,0 +1,74 @@
+#pragma once
+// Identification of the granule material from plate tests: Ceres least squares
+// of simulated plate-test curves against every measured test, each granule at
+// its own diameter (DESIGN.md, calibrate 1).
+//
+// * Parameters are the logarithms of E, sigma_y0 and H: positive by
+//   construction, and relative steps mean the same for all of them.
+// * One residual block per test; residuals (F_model - F_i)/sigma_i with the
+//   estimated noise sigma_i, under a Huber loss (a few outliers in test data
+//   must not drag the fit).
+// * Jacobians by central differences in log space, all runs of one evaluation
+//   point (every test, every perturbation) sent to the model as one batch from
+//   a Ceres EvaluationCallback, so an FE model runs them on all cores.
+// * Standard errors and correlations from ceres::Covariance (DENSE_SVD); a
+//   rank-deficient Jacobian is reported as "not identifiable", never a crash.
+#include <string>
+#include <vector>
+
+#include "calibrate/material/plate_model.h"
+#include "calibrate/material/plate_tests.h"
+
+namespace greenbody::calibrate {
+
+struct MaterialFitOptions {
+  double poisson_ratio = 0.3;          // fixed: force–approach data do not determine it
+  bool fit_hardening = true;           // false: H stays at its initial value
+  int max_iterations = 30;
+  double huber_scale = 3.0;            // in units of the noise sigma
+  double log_step = 0.01;              // central-difference step in ln(parameter)
+  bool verbose = true;                 // a progress line per iteration
+};
+
+struct FittedParameter {
+  std::string name, unit;
+  double initial = 0, value = 0;
+  double standard_error = 0;   // +inf: not identifiable
+};
+
+struct TestResidual {
+  std::string id;
+  double rms_relative = 0;   // RMS(F_model - F)/F_max
+  double rms_scaled = 0;     // RMS of (F_model - F)/sigma
+};
+
+struct MaterialFitResult {
+  J2Material initial, material;
+  std::vector<FittedParameter> parameters;
+  std::vector<double> correlation;   // row-major, parameters x parameters; empty if not identifiable
+  bool identifiable = true;
+  std::string identifiability_note;
+  std::vector<TestResidual> residuals;
+  double final_cost = 0;
+  int iterations = 0;
+  int model_runs = 0;
+  std::string termination;   // Ceres' message
+};
+
+// Physically based start: Storåkers' fully plastic plate contact (each plate
+// indents the granule by h/2, F = 3 sigma pi a^2, a^2 = 2 c^2 R h/2) on the
+// loading slope gives sigma_y0 (and H from how it grows with Tabor's
+// representative strain 0.2 a/R); Thornton–Ning's elastic recovery
+// h_max - h_r = 2 * 3 F_max/(4 E* a_max) (rigid plates: E* = E/(1 - nu^2))
+// gives E.
+J2Material initial_guess(const std::vector<PlateTest>& tests, double poisson_ratio);
+
+MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestModel& model,
+                               const MaterialFitOptions& options = {});
+MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestModel& model, const J2Material& start,
+                               const MaterialFitOptions& options);
+
+// The model's force at every sample of the test (loading and unloading).
+std::vector<double> predicted_forces(const PlateTest& test, const PlateCurve& curve);
+
+}  // namespace greenbody::calibrate

@@ -1,0 +1,124 @@
+// The material fit: reads plate tests, estimates their noise, starts from a
+// physically based guess, recovers known parameters with honest standard
+// errors, and reports (not crashes on) parameters the data cannot determine.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "analytic_plate_model.h"
+#include "calibrate/material/material_fit.h"
+#include "common/errors.h"
+
+namespace greenbody::calibrate {
+namespace {
+
+const J2Material truth{1.0e9, 0.3, 5.0e6, 50e6};  // the bundled data's true values
+
+// Synthetic tests sampled like shared/reference/granule-tests: 60 loading
+// points uniform in h^0.75, 20 unloading, noise F (1 + 0.015 N) + 0.003 F_max N.
+std::vector<PlateTest> synthetic_tests(double h_max_over_d, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<PlateTest> tests;
+  int k = 0;
+  for (const double d : {90e-6, 100e-6, 112e-6}) {
+    PlateTest t;
+    t.id = "S" + std::to_string(++k);
+    t.diameter = d;
+    const PlateCurve c = testing::AnalyticPlateModel::curve({truth, d, h_max_over_d * d});
+    const double h_max = h_max_over_d * d;
+    const double F_max = c.load_F.back();
+    for (int i = 1; i <= 60; ++i) {
+      const double h = h_max * std::pow(i / 60.0, 1 / 0.75);
+      t.approach.push_back(h);
+      t.force.push_back(c.loading_force(h));
+    }
+    for (int i = 1; i <= 20; ++i) {
+      const double h = c.unload_h.front() + (h_max - c.unload_h.front()) * (1 - i / 20.0);
+      t.approach.push_back(h);
+      t.force.push_back(c.unloading_force(h));
+    }
+    for (double& F : t.force) F = std::max(0.0, F * (1 + 0.015 * N(rng)) + 0.003 * F_max * N(rng));
+    t.peak = 59;
+    estimate_noise(t);
+    tests.push_back(t);
+  }
+  return tests;
+}
+
+TEST(MaterialFit, NoiseEstimateFindsTheSynthesizedNoise) {
+  const auto tests = synthetic_tests(0.15, 1);
+  for (const auto& t : tests) {
+    // At F_max the model says sqrt(0.015^2 + 0.003^2) F_max = 0.0153 F_max.
+    EXPECT_NEAR(t.noise[t.peak] / t.F_max(), 0.0153, 0.006) << t.id;
+  }
+}
+
+TEST(MaterialFit, RecoversKnownParametersWithinTheirStandardErrors) {
+  const auto tests = synthetic_tests(0.15, 2);
+  testing::AnalyticPlateModel model;
+  MaterialFitOptions options;
+  options.verbose = false;
+  const auto fit = fit_material(tests, model, options);
+  std::cout << fit.termination << "\n";
+  ASSERT_TRUE(fit.identifiable);
+  const double truth_values[3] = {truth.youngs_modulus, truth.yield_stress, truth.hardening_modulus};
+  for (int k = 0; k < 3; ++k) {
+    const auto& p = fit.parameters[k];
+    std::cout << p.name << ": initial " << p.initial << ", fit " << p.value << " +- " << p.standard_error
+              << ", true " << truth_values[k] << "\n";
+    EXPECT_TRUE(std::isfinite(p.standard_error) && p.standard_error > 0);
+    EXPECT_LT(std::abs(p.value - truth_values[k]), 4 * p.standard_error) << p.name;
+    EXPECT_LT(std::abs(p.value / truth_values[k] - 1), k == 2 ? 0.25 : 0.05) << p.name;
+  }
+  for (const auto& r : fit.residuals) {
+    EXPECT_LT(r.rms_relative, 0.03) << r.id;  // at the noise level
+    EXPECT_LT(r.rms_scaled, 1.6) << r.id;
+  }
+}
+
+TEST(MaterialFit, ReportsParametersTheDataCannotDetermine) {
+  // Purely elastic tests: the yield stress and hardening leave no trace.
+  auto tests = synthetic_tests(1e-5, 3);
+  testing::AnalyticPlateModel model;
+  MaterialFitOptions options;
+  options.verbose = false;
+  options.max_iterations = 5;
+  MaterialFitResult fit;
+  ASSERT_NO_THROW(fit = fit_material(tests, model, truth, options));
+  EXPECT_FALSE(fit.identifiable);
+  EXPECT_FALSE(fit.identifiability_note.empty());
+  EXPECT_TRUE(std::isinf(fit.parameters[1].standard_error));
+}
+
+TEST(MaterialFit, InitialGuessOnTheIndependentCalculixDataIsClose) {
+  // shared/reference/granule-tests, copied into examples/: CalculiX plate tests
+  // of E = 1 GPa, sigma_y0 = 5 MPa, H = 50 MPa with noise.
+  const auto tests = read_plate_tests(std::string(GREENBODY_SOURCE_DIR) +
+                                      "/examples/powder_A/granule_tests/plate_tests.csv");
+  ASSERT_EQ(tests.size(), 3u);
+  const J2Material guess = initial_guess(tests, 0.3);
+  std::cout << "initial guess: E " << guess.youngs_modulus << ", sigma_y0 " << guess.yield_stress << ", H "
+            << guess.hardening_modulus << "\n";
+  EXPECT_NEAR(std::log(guess.youngs_modulus / 1e9), 0.0, std::log(2.0));
+  EXPECT_NEAR(std::log(guess.yield_stress / 5e6), 0.0, std::log(2.0));
+}
+
+TEST(MaterialFit, PlateTestReaderRejectsInterleavedTests) {
+  const std::string dir = std::string(GREENBODY_BINARY_DIR) + "/test-scratch";
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/interleaved.csv";
+  std::ofstream(file) << "test_id,granule_diameter_m,approach_m,force_N\nA,1e-4,0,0\nB,1e-4,0,0\nA,1e-4,1e-6,1e-3\n";
+  try {
+    read_plate_tests(file);
+    FAIL() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("interleaved.csv:4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("keep the rows of one test together"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace greenbody::calibrate
