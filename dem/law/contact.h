@@ -46,6 +46,23 @@ enum class Branch : int {
 };
 enum class BondState : int { none = 0, intact = 1, broken = 2 };
 
+// How the shear spring follows a changing stiffness, and how it slides.
+enum class TangentialRule {
+  // LIGGGHTS `tangential history` exactly (tangential_model_history.h): the
+  // spring force follows k_t (a stored shear displacement), is projected onto
+  // the contact plane after the increment, only the spring is compared with
+  // mu |F_N| (F_N with damping) and, when sliding, scaled onto it without
+  // damping; while sticking the damping is added. Combined normal and shear
+  // cycles can gain energy under this rule (k_t grows with h at a fixed
+  // displacement); it is kept for the peer benchmark's Hertz–Mindlin only.
+  liggghts,
+  // Stored force rescaled by min(1, k_t/k_t_old) (Thornton et al. 2011; Di
+  // Renzo & Di Maio 2005): the spring energy F^2/2k_t never grows without work,
+  // so no closed cycle creates energy; rotated with the contact plane keeping
+  // its magnitude; spring plus damping capped at mu max(F_N, 0).
+  dissipative,
+};
+
 // The elastic unloading branch belonging to one h_max:
 //   F = F_max xi^n, a = a_max xi^m, xi = (h - h_r)/(h_max - h_r)  (Thornton & Ning
 // 1998 have n = 3/2, m = 1/2; FE curves give n(h_max), m(h_max)).
@@ -53,11 +70,14 @@ struct UnloadingBranch {
   double h_max = 0, residual_approach = 0, force_max = 0, contact_radius_max = 0;
   double force_exponent = 1.5, radius_exponent = 0.5;
   double secant_stiffness() const;
+  // dF/dh at h_max: for Thornton–Ning 2E* a_max, Boussinesq's flat punch.
+  double elastic_stiffness() const { return force_exponent * secant_stiffness(); }
 };
 
 // Tension envelope of a bond made at h_max, as a function of the opening
-// s = h_r - h >= 0: linear (stiffness k) to the pull-off force at s_peak, then
-// linear softening to zero at s_fail; the work of separation is the area under it.
+// s = h_r - h >= 0: linear (stiffness k, the elastic unloading stiffness at
+// h_max) to the pull-off force at s_peak, then linear softening to zero at
+// s_fail; the work of separation is the area under it.
 struct BondEnvelope {
   double pull_off_force = 0;       // F_b [N]
   double stiffness = 0;            // k [N/m]
@@ -75,6 +95,9 @@ struct ContactHistory {
   BondState bond = BondState::none;
   BondEnvelope bond_envelope;
   double bond_opening_max = 0;   // largest opening reached past the peak (damage)
+  // Fraction of the bond's strength (and bonded area) left: 1 until the opening
+  // passes the peak, then envelope(s_max)/F_b, down to 0 at failure.
+  double bond_strength_fraction() const;
   Vec3 tangential_force = Vec3::Zero();  // elastic (spring) part, stored as force
   double tangential_stiffness = 0;       // k_t of the step that stored it
 };
@@ -83,7 +106,6 @@ struct ContactResponse {
   double normal_force = 0;            // F_N [N], elastic-plastic + bond + damping
   Vec3 tangential_force = Vec3::Zero();  // F_T [N] on body 1
   double contact_radius = 0;          // a [m]
-  double contact_radius_slope = 0;    // da/dh on the current branch [-]
   double normal_stiffness = 0;        // dF_N/dh of the current branch [N/m]
   double tangential_stiffness = 0;    // k_t [N/m]
   double tangential_cap = 0;          // Coulomb (+ bond) limit applied to |F_T| [N]

@@ -33,9 +33,10 @@ BondEnvelope make_bond_envelope(double pull_off_force, double work_of_separation
   BondEnvelope b;
   if (!(pull_off_force > 0)) return b;
   b.pull_off_force = pull_off_force;
-  // The bond is loaded in tension by the same elastic body that unloads: take
-  // the secant stiffness of the unloading branch as its elastic stiffness.
-  b.stiffness = unloading.secant_stiffness();
+  // The bond is loaded in tension by the same elastic body that unloads: its
+  // stiffness is the unloading stiffness at h_max (the flat-punch 2 E* a_max
+  // for Thornton–Ning).
+  b.stiffness = unloading.elastic_stiffness();
   b.tangential_strength = tangential_strength;
   const double s_peak = b.peak_opening();
   b.failure_opening = std::max(2.0 * work_of_separation / pull_off_force, 2.0 * s_peak);
@@ -74,12 +75,20 @@ const ElasticConstants& ContactLaw::elastic() const {
   return std::visit([](const auto& n) -> const ElasticConstants& { return n.elastic(); }, normal_);
 }
 
+double ContactHistory::bond_strength_fraction() const {
+  const double s_peak = bond_envelope.peak_opening();
+  if (bond != BondState::intact) return 0;
+  if (bond_opening_max <= s_peak) return 1;
+  return bond_envelope.envelope(bond_opening_max) / bond_envelope.pull_off_force;
+}
+
 double ContactLaw::max_stiffness(double h_max, const ContactPair& pair) const {
+  if (!(h_max > 0)) return 0;
   return std::visit(
       [&](const auto& normal) {
         const LoadingPoint L = normal.loading(h_max, pair.effective_radius);
         const UnloadingBranch U = normal.unloading_branch(h_max, pair.effective_radius, L);
-        const double k_unload = U.force_exponent * U.secant_stiffness();
+        const double k_unload = U.elastic_stiffness();
         const double k_shear = 8.0 * normal.elastic().effective_shear_modulus() * U.contact_radius_max;
         return std::max({L.stiffness, k_unload, k_shear});
       },
@@ -94,7 +103,6 @@ BondResponse bond_tension(double s, ContactHistory& history) {
   if (s >= env.failure_opening) {
     history.bond = BondState::broken;
     b.broke = true;
-    b.intact_fraction = 0;
     return b;
   }
   const double s_peak = env.peak_opening();
@@ -104,7 +112,6 @@ BondResponse bond_tension(double s, ContactHistory& history) {
     const double s_d = history.bond_opening_max;
     b.stiffness = env.envelope(s_d) / s_d;
     b.tension = b.stiffness * s;
-    b.intact_fraction = b.stiffness / env.stiffness;
     if (s >= s_d) b.stiffness = -env.pull_off_force / (env.failure_opening - s_peak);  // softening tangent
   } else {
     b.stiffness = env.stiffness;
@@ -113,65 +120,75 @@ BondResponse bond_tension(double s, ContactHistory& history) {
   return b;
 }
 
-void tangential_update(const ContactPair& pair, const ContactKinematics& kin, double shear_modulus,
-                       double damping_coefficient, ContactHistory& history, ContactResponse& r,
-                       double bonded_radius, double tension) {
+void tangential_update(TangentialRule rule, const ContactPair& pair, const ContactKinematics& kin,
+                       double shear_modulus, double damping_coefficient, double tension, ContactHistory& history,
+                       ContactResponse& r) {
   const Vec3& n = kin.normal;
-  Vec3 spring = history.tangential_force;
-  // Keep the stored force in the current tangent plane as the contact rotates
-  // (project, then restore its magnitude so rotation alone does no work).
-  const double magnitude = spring.norm();
-  if (magnitude > 0) {
-    spring -= n.dot(spring) * n;
-    const double projected = spring.norm();
-    spring = projected > 0 ? Vec3(spring * (magnitude / projected)) : Vec3::Zero();
-  }
-  // While bonded the attached area (constant in compression) sets the stiffness.
-  const bool bonded_area = bonded_radius > r.contact_radius;
-  const double k_t = 8.0 * shear_modulus * (bonded_area ? bonded_radius : r.contact_radius);
-  spring = history.tangential_stiffness > 0 ? Vec3(spring * (k_t / history.tangential_stiffness)) : Vec3::Zero();
-  spring -= k_t * kin.tangential_increment;
+  const bool bonded = history.bond == BondState::intact;
+  // While bonded, the area made at h_max stays attached (as far as the bond is
+  // intact) and carries the shear, in compression and in tension alike.
+  const double f = bonded ? history.bond_strength_fraction() : 0.0;
+  const double a_t = bonded ? std::max(r.contact_radius, f * history.unloading.contact_radius_max) : r.contact_radius;
+  const double k_t = 8.0 * shear_modulus * a_t;
+  const double k_old = history.tangential_stiffness;
 
+  Vec3 spring = history.tangential_force;
+  if (rule == TangentialRule::liggghts) {
+    spring = k_old > 0 ? Vec3(spring * (k_t / k_old)) : Vec3::Zero();
+    spring -= k_t * kin.tangential_increment;
+    spring -= n.dot(spring) * n;
+  } else {
+    // Rotate with the contact plane (project, keep the magnitude), then let a
+    // softer contact carry less but never let a stiffer one add energy.
+    const double magnitude = spring.norm();
+    if (magnitude > 0) {
+      spring -= n.dot(spring) * n;
+      const double projected = spring.norm();
+      spring = projected > 0 ? Vec3(spring * (magnitude / projected)) : Vec3::Zero();
+    }
+    spring = k_old > 0 ? Vec3(spring * std::min(1.0, k_t / k_old)) : Vec3::Zero();
+    spring -= k_t * kin.tangential_increment;
+  }
   Vec3 damping = Vec3::Zero();
   if (damping_coefficient > 0 && k_t > 0)
     damping = -damping_coefficient * std::sqrt(k_t * pair.effective_mass) * kin.tangential_velocity;
 
-  Vec3 total = spring + damping;
-  const auto coulomb = [&] { return pair.friction * std::max(r.normal_force, 0.0); };
+  const auto coulomb = [&] {
+    return pair.friction * (rule == TangentialRule::liggghts ? std::abs(r.normal_force) : std::max(r.normal_force, 0.0));
+  };
   double cap = coulomb();
-  if (history.bond == BondState::intact) {
-    const BondEnvelope& env = history.bond_envelope;
-    const double ratio = env.pull_off_force > 0 ? std::min(tension / env.pull_off_force, 1.0) : 1.0;
-    cap += env.tangential_strength * std::sqrt(1.0 - ratio * ratio);
+  if (bonded && f > 0) {
+    const double ratio = std::min(tension / (f * history.bond_envelope.pull_off_force), 1.0);
+    cap += f * history.bond_envelope.tangential_strength * std::sqrt(1.0 - ratio * ratio);
   }
-  const double F_t = total.norm();
-  if (F_t > cap && history.bond == BondState::intact) {
+  if (bonded && spring.norm() > cap) {
     // Combined normal/shear failure of the bond: tension and bonded shear go at once.
     history.bond = BondState::broken;
     r.bond_broke = true;
     if (r.branch == Branch::tension) {
-      r.branch = Branch::separated;
-      r.normal_force = 0;
-      r.normal_stiffness = 0;
+      r = ContactResponse{};
+      r.bond_broke = true;
       history.tangential_force.setZero();
       history.tangential_stiffness = 0;
-      r.tangential_force.setZero();
-      r.tangential_cap = 0;
       return;
     }
     cap = coulomb();
   }
-  if (F_t > cap) {
-    total *= cap / F_t;
-    spring = total - damping;
+  Vec3 total = spring + damping;
+  if (rule == TangentialRule::liggghts) {
+    if (spring.norm() > cap) {
+      spring *= cap / spring.norm();
+      total = spring;
+      r.sliding = true;
+    }
+  } else if (total.norm() > cap) {
+    total *= cap / total.norm();
+    const double stored = spring.norm();
+    if (stored > cap) spring *= cap / stored;  // the spring never holds more than the cap
     r.sliding = true;
   }
   history.tangential_force = spring;
   history.tangential_stiffness = k_t;
-  if (k_t > 0 && !bonded_area && r.contact_radius > 0) {
-    // Energy coupling (xi^2/2) dk_t/dh with dk_t/dh = k_t (da/dh)/a.
-    r.normal_force += 0.5 * spring.squaredNorm() / k_t * r.contact_radius_slope / r.contact_radius;
-  }
   r.tangential_force = total;
   r.tangential_stiffness = k_t;
   r.tangential_cap = cap;

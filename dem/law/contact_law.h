@@ -16,18 +16,18 @@
 //   h <= h_r, bonded      tension -T(s), s = h_r - h, up to the pull-off force, softening,
 //                         broken at s_fail (irreversible; secant unloading once damaged)
 //   otherwise             separated, F = 0
-// Tangential: k_t = 8 G* a (Mindlin 1949), the stored spring force rescaled by
-// k_t/k_t_old when a changes (equivalent to storing the shear displacement, as
-// LIGGGHTS's `tangential history` does), capped at mu max(F_N, 0) plus, while
-// bonded, F_tb sqrt(1 - (T/F_b)^2). Exceeding the bonded cap breaks the bond
-// (combined normal/shear criterion, an ellipse in (T/F_b, F_T/F_tb)).
-// The shear spring stores the energy k_t xi^2/2 (xi = |F_T|/k_t); as k_t
-// depends on h through a, the normal force carries the matching term
-// (xi^2/2) dk_t/dh, which makes elastic normal/tangential cycles conservative
-// (without it, stiffness rescaling can create energy in a closed cycle).
+// Tangential: k_t = 8 G* a (Mindlin 1949) with a the contact radius (while
+// bonded, the bonded radius f a_max, f the bond's strength fraction); the
+// spring follows the family's TangentialRule (contact.h): LIGGGHTS's history
+// for Hertz–Mindlin, a dissipative rescaling for the others. Cap mu F_N plus,
+// while bonded, f F_tb sqrt(1 - (T/(f F_b))^2); a spring above the bonded cap
+// breaks the bond (combined criterion: an ellipse in (T/F_b, F_T/F_tb)).
 // Damping: LIGGGHTS's restitution-based viscous damping (Tsuji et al. 1992 as
 // set in LIGGGHTS `model hertz`): gamma = 2 sqrt(5/6) |beta| sqrt(k m*),
-// beta = ln e / sqrt(ln^2 e + pi^2), with k = dF_N/dh (normal) and k_t (tangential).
+// beta = ln e / sqrt(ln^2 e + pi^2), with k_t (tangential) and, normal, k =
+// dF_N/dh for Hertz, dF_L/dh on virgin loading and the elastic stiffness at
+// h_max on the elastic and bonded branches of the other families (constant
+// per h_max, so the damping does not jump where the branch changes at speed).
 #include <string>
 #include <variant>
 
@@ -85,35 +85,41 @@ class ContactLaw {
 namespace detail {
 // Tension carried by a bond at opening s (> 0), with irreversible softening:
 // past the peak the largest opening reached is remembered and the bond unloads
-// along the secant to the origin. Returns {tension, secant or tangent stiffness}.
+// along the secant to the origin.
 struct BondResponse {
-  double tension = 0, stiffness = 0, intact_fraction = 1;
+  double tension = 0, stiffness = 0;
   bool broke = false;
 };
 BondResponse bond_tension(double opening, ContactHistory& history);
 
-void tangential_update(const ContactPair& pair, const ContactKinematics& kinematics,
-                       double shear_modulus, double damping_coefficient, ContactHistory& history,
-                       ContactResponse& response, double bonded_radius, double tension);
-}  // namespace detail
+// The shear spring, the bond's shear failure and the tangential damping; may
+// break the bond (then a contact in tension separates).
+void tangential_update(TangentialRule rule, const ContactPair& pair, const ContactKinematics& kinematics,
+                       double shear_modulus, double damping_coefficient, double tension,
+                       ContactHistory& history, ContactResponse& response);
 
+// xi^n for the unloading branch; the Thornton–Ning exponents without log/exp.
+inline double branch_power(double xi, double n) {
+  if (n == 1.5) return xi * std::sqrt(xi);
+  if (n == 0.5) return std::sqrt(xi);
+  return std::exp(n * std::log(xi));
+}
+
+// Normal force, branch and contact radius at approach h; updates h_max, the
+// cached branches and the bond. Returns the bond's tension (>= 0).
 template <class Normal>
-ContactResponse ContactLaw::evaluate_with(const Normal& normal, const ContactPair& pair,
-                                          const ContactKinematics& kin, ContactHistory& history) const {
-  ContactResponse r;
-  const double h = kin.approach;
+double normal_update(const Normal& normal, const ContactPair& pair, double h, ContactHistory& history,
+                     ContactResponse& r) {
   const double R_star = pair.effective_radius;
-  double tension = 0;
-  double bonded_radius = 0;
-
   if (h > 0 && h >= history.h_max) {
     // Virgin loading: extend the history and re-derive the branches of the new h_max.
+    const bool grew = h > history.h_max;
     const LoadingPoint L = normal.loading(h, R_star);
     history.h_max = h;
     history.unloading = normal.unloading_branch(h, R_star, L);
-    if (pair.bonding && history.bond != BondState::broken) {
+    if (pair.bonding && history.bond != BondState::broken && grew) {
       // Pressing an intact bond beyond its h_max re-makes the contact over the
-      // whole new area: the envelope grows with it and earlier softening is healed.
+      // whole new area: the envelope grows with it and earlier softening heals.
       history.bond_envelope = normal.bond_envelope(h, R_star, history.unloading);
       history.bond_opening_max = 0;
       if (history.bond == BondState::none && history.bond_envelope.pull_off_force > 0)
@@ -123,44 +129,55 @@ ContactResponse ContactLaw::evaluate_with(const Normal& normal, const ContactPai
     r.normal_force = L.force;
     r.contact_radius = L.contact_radius;
     r.normal_stiffness = L.stiffness;
-    r.contact_radius_slope = L.radius_slope;
-  } else if (history.h_max > 0 && h > history.unloading.residual_approach) {
-    const UnloadingBranch& U = history.unloading;
-    const double span = U.h_max - U.residual_approach;
-    const double ln_xi = std::log((h - U.residual_approach) / span);
-    r.branch = Branch::unloading;
-    r.normal_force = U.force_max * std::exp(U.force_exponent * ln_xi);
-    r.contact_radius = U.contact_radius_max * std::exp(U.radius_exponent * ln_xi);
-    r.normal_stiffness = U.force_exponent * r.normal_force / (h - U.residual_approach);
-    r.contact_radius_slope = U.radius_exponent * r.contact_radius / (h - U.residual_approach);
-  } else if (history.bond == BondState::intact) {
-    const auto b = detail::bond_tension(history.unloading.residual_approach - h, history);
-    if (b.broke) {
-      r.bond_broke = true;
-      r.branch = Branch::separated;
-    } else {
-      r.branch = Branch::tension;
-      r.normal_force = -b.tension;
-      r.normal_stiffness = b.stiffness;
-      tension = b.tension;
-      bonded_radius = b.intact_fraction * history.unloading.contact_radius_max;
-    }
+    return 0;
   }
-  // A bonded contact keeps the area made at h_max attached while it is in
-  // compression too, so its shear stiffness uses that area.
-  if (history.bond == BondState::intact && r.branch == Branch::unloading)
-    bonded_radius = history.unloading.contact_radius_max;
+  const UnloadingBranch& U = history.unloading;
+  if (history.h_max > 0 && h > U.residual_approach) {
+    r.branch = Branch::unloading;
+    if constexpr (Normal::retraces_loading) {
+      const LoadingPoint L = normal.loading(h, R_star);
+      r.normal_force = L.force;
+      r.contact_radius = L.contact_radius;
+      r.normal_stiffness = L.stiffness;
+    } else {
+      const double xi = (h - U.residual_approach) / (U.h_max - U.residual_approach);
+      r.normal_force = U.force_max * branch_power(xi, U.force_exponent);
+      r.contact_radius = U.contact_radius_max * branch_power(xi, U.radius_exponent);
+      r.normal_stiffness = U.force_exponent * r.normal_force / (h - U.residual_approach);
+    }
+    return 0;
+  }
+  if (history.bond != BondState::intact) return 0;  // separated
+  const BondResponse b = bond_tension(U.residual_approach - h, history);
+  if (b.broke) {
+    r.bond_broke = true;
+    return 0;
+  }
+  r.branch = Branch::tension;
+  r.normal_force = -b.tension;
+  r.normal_stiffness = b.stiffness;
+  return b.tension;
+}
+}  // namespace detail
 
+template <class Normal>
+ContactResponse ContactLaw::evaluate_with(const Normal& normal, const ContactPair& pair,
+                                          const ContactKinematics& kin, ContactHistory& history) const {
+  ContactResponse r;
+  const double tension = detail::normal_update(normal, pair, kin.approach, history, r);
   if (r.branch == Branch::separated) {
     history.tangential_force.setZero();
     history.tangential_stiffness = 0;
     return r;
   }
-  if (damping_coefficient_ > 0 && r.normal_stiffness > 0)
-    r.normal_force += damping_coefficient_ * std::sqrt(r.normal_stiffness * pair.effective_mass) * kin.approach_rate;
-
-  detail::tangential_update(pair, kin, normal.elastic().effective_shear_modulus(), damping_coefficient_,
-                            history, r, bonded_radius, tension);
+  if (damping_coefficient_ > 0) {
+    const bool current_stiffness =
+        Normal::tangential_rule == TangentialRule::liggghts || r.branch == Branch::loading;
+    const double k = current_stiffness ? r.normal_stiffness : history.unloading.elastic_stiffness();
+    if (k > 0) r.normal_force += damping_coefficient_ * std::sqrt(k * pair.effective_mass) * kin.approach_rate;
+  }
+  detail::tangential_update(Normal::tangential_rule, pair, kin, normal.elastic().effective_shear_modulus(),
+                            damping_coefficient_, tension, history, r);
   return r;
 }
 

@@ -23,8 +23,10 @@ class LogGrid {
     double t;      // position in the segment in ln x (may lie outside [0,1] when extrapolating)
     double ln_x;
   };
+  // x > 0 (callers evaluate at positive approaches only); x = 0 is clamped to
+  // the first segment rather than cast from -inf.
   Position locate(double x) const {
-    const double ln_x = std::log(x);
+    const double ln_x = x > 0 ? std::log(x) : ln_x0_ - 1.0 / inv_step_;
     const double s = (ln_x - ln_x0_) * inv_step_;
     int i = static_cast<int>(std::floor(s));
     i = i < 0 ? 0 : (i > last_segment_ ? last_segment_ : i);

@@ -31,14 +31,15 @@ struct LoadingPoint {
   double force = 0;           // F_L [N]
   double contact_radius = 0;  // a_L [m]
   double stiffness = 0;       // dF_L/dh [N/m]
-  double radius_slope = 0;    // da_L/dh [-]
 };
 
 // Work of separation W for a bond of pull-off force F_b: the envelope is linear
-// to the peak and linear back to zero, so W = F_b s_fail / 2. A work too small
-// for the elastic part (s_fail < 2 s_peak) would make the softening branch
-// steeper than vertical; we then keep s_fail = 2 s_peak (W is raised and the
-// effective value is what the envelope reports).
+// to the peak and linear back to zero, so W = F_b s_fail / 2. A work smaller
+// than F_b s_peak (s_fail < 2 s_peak) would make the softening steeper than the
+// elastic rise, down to a vertical drop; we keep s_fail >= 2 s_peak (softening
+// slope >= -k), which raises W to F_b s_peak in that case (also for G_b = 0).
+// A bond needs F_b > 0: without tensile strength there is no bond, whatever
+// its shear strength.
 BondEnvelope make_bond_envelope(double pull_off_force, double work_of_separation,
                                 double tangential_strength, const UnloadingBranch& unloading);
 
@@ -47,12 +48,14 @@ BondEnvelope make_bond_envelope(double pull_off_force, double work_of_separation
 // (Johnson 1985, eqs. 4.22–4.23). Unloading retraces loading; no bond.
 class HertzNormal {
  public:
+  static constexpr TangentialRule tangential_rule = TangentialRule::liggghts;
+  static constexpr bool retraces_loading = true;  // elastic: unloading = loading
   explicit HertzNormal(ElasticConstants elastic) : elastic_(elastic), E_star_(elastic.effective_modulus()) {}
   const ElasticConstants& elastic() const { return elastic_; }
 
   LoadingPoint loading(double h, double R_star) const {
     const double a = std::sqrt(R_star * h);
-    return {4.0 / 3.0 * E_star_ * a * h, a, 2.0 * E_star_ * a, 0.5 * a / h};
+    return {4.0 / 3.0 * E_star_ * a * h, a, 2.0 * E_star_ * a};
   }
   UnloadingBranch unloading_branch(double h_max, double /*R_star*/, const LoadingPoint& L) const {
     UnloadingBranch U;
@@ -99,6 +102,8 @@ struct ElasticPlasticAdhesiveParameters {
 
 class ElasticPlasticAdhesiveNormal {
  public:
+  static constexpr TangentialRule tangential_rule = TangentialRule::dissipative;
+  static constexpr bool retraces_loading = false;
   explicit ElasticPlasticAdhesiveNormal(const ElasticPlasticAdhesiveParameters& p);
   const ElasticConstants& elastic() const { return elastic_; }
   const ElasticPlasticAdhesiveParameters& parameters() const { return p_; }
@@ -118,9 +123,7 @@ class ElasticPlasticAdhesiveNormal {
     }
     // a^2 = F / (pi p_mean): a ~ h^{1/2} where p_mean is Hertz's or p_y, and
     // a ~ h^{3/4} in between (Hertz force at p_mean = p_y).
-    const bool transitional = F_hertz <= F_plastic && p_hertz > plastic_pressure_;
     L.contact_radius = std::sqrt(L.force / (M_PI * std::min(p_hertz, plastic_pressure_)));
-    L.radius_slope = (transitional ? 0.75 : 0.5) * L.contact_radius / h;
     return L;
   }
   UnloadingBranch unloading_branch(double h_max, double /*R_star*/, const LoadingPoint& L) const {

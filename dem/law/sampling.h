@@ -11,10 +11,10 @@ struct TableGrid {
   double h_over_R_min = 1e-4;
   double h_over_R_max = 1.0;
   // Log-log linear interpolation is exact on power-law stretches; its error
-  // sits at the kinks of a piecewise law (slope jump J -> error <= J ln(10)/(8 p)
-  // for p points per decade), so 2000 per decade keeps the presets' kinks
-  // (J <= 0.5) below 1e-4.
-  int points_per_decade = 2000;
+  // sits at the kinks of a piecewise law: a log-slope jump J inside a segment
+  // of width ln(10)/p costs up to J ln(10)/(4 p) for p points per decade, so
+  // 4000 per decade keeps the presets' kinks (J <= 0.5) at <= 7.2e-5.
+  int points_per_decade = 4000;
   std::vector<double> nodes() const;
 };
 

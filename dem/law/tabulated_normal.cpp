@@ -60,6 +60,16 @@ TabulatedNormal::TabulatedNormal(const io::LawTables& t)
   check(t.loading_contact_radius, "loading_contact_radius", true);
   check(t.residual_approach, "residual_approach", false);
   check(t.unloading_force_exponent, "unloading_force_exponent", true);
+  for (std::size_t i = 0; i < n; ++i) {
+    // n < 1 would make dF/dh infinite at h_r (no stable time step).
+    if (t.unloading_force_exponent[i] < 1)
+      table_error("/tables/unloading_force_exponent[" + std::to_string(i) + "] = " +
+                  std::to_string(t.unloading_force_exponent[i]) + " must be >= 1");
+    if (i > 0 && !(t.loading_force[i] > t.loading_force[i - 1] &&
+                   t.loading_contact_radius[i] >= t.loading_contact_radius[i - 1]))
+      table_error("/tables/loading_force and loading_contact_radius must increase with h/R (node " +
+                  std::to_string(i) + ")");
+  }
   check(t.unloading_radius_exponent, "unloading_radius_exponent", false);
   check(t.pull_off_force, "pull_off_force", false);
   check(t.bond_energy_J_per_m2, "bond_energy_J_per_m2", false);

@@ -14,6 +14,8 @@ namespace greenbody::dem {
 
 class TabulatedNormal {
  public:
+  static constexpr TangentialRule tangential_rule = TangentialRule::dissipative;
+  static constexpr bool retraces_loading = false;
   // Validates the tables (lengths, log-uniform grid, positivity) and throws
   // io::InputError naming the column on failure.
   explicit TabulatedNormal(const io::LawTables& tables);
@@ -27,7 +29,6 @@ class TabulatedNormal {
     L.force = sigma_ref_ * R_ref * R_ref * force_(p);
     L.contact_radius = R_ref * radius_(p);
     L.stiffness = force_.log_slope(p, grid_.step()) * L.force / h;
-    L.radius_slope = radius_.log_slope(p, grid_.step()) * L.contact_radius / h;
     return L;
   }
   UnloadingBranch unloading_branch(double h_max, double R_star, const LoadingPoint& L) const {

@@ -116,12 +116,14 @@ TEST(AllFamilies, ForceIsContinuousAtEveryBranchSwitch) {
     SCOPED_TRACE(name);
     Probe p{law, equal_pair()};
     const double h_max = 0.2 * R;
-    const double F_max = p.at(h_max).normal_force;
+    p.at(h_max);
+    // Mobilise friction first: a shear-dependent normal force must not jump either.
+    const double F_max = p.at(h_max, 0.005 * R).normal_force;
     const double eps = 1e-10 * R;
     const double tol = 1e-5 * F_max;
     const auto jump_across = [&](double h_switch) {
       Probe a = p, b = p;
-      return std::abs(a.at(h_switch + eps).normal_force - b.at(h_switch - eps).normal_force);
+      return std::abs(a.at(h_switch + eps, p.u).normal_force - b.at(h_switch - eps, p.u).normal_force);
     };
     // loading -> unloading at h_max
     EXPECT_LT(jump_across(h_max), tol);
@@ -153,9 +155,17 @@ TEST(AllFamilies, ReloadingReturnsToTheLoadingCurveWithoutRatchet) {
     Probe cycled{law, equal_pair()}, monotonic{law, equal_pair()};
     const double h_max = 0.15 * R;
     const double F_top = cycled.at(h_max).normal_force;
+    const double h_r = cycled.history.unloading.residual_approach;
+    // Just below h_max the contact is on its elastic branch: a law that let
+    // h_r or F_max drift from cycle to cycle would show it here.
+    const double h_below = h_max * (1 - 1e-9);
     for (int cycle = 0; cycle < 5; ++cycle) {
-      cycled.at(0.5 * h_max);
-      EXPECT_NEAR(cycled.at(h_max).normal_force / F_top, 1.0, 1e-12);
+      cycled.at(0.5 * (h_r + h_max));
+      const auto r = cycled.at(h_below);
+      EXPECT_EQ(r.branch, Branch::unloading);
+      EXPECT_NEAR(r.normal_force / F_top, 1.0, 1e-8);
+      EXPECT_EQ(cycled.history.unloading.residual_approach, h_r);
+      EXPECT_EQ(cycled.history.h_max, h_max);
     }
     for (const double x : {0.16, 0.2, 0.25}) {
       EXPECT_NEAR(cycled.at(x * R).normal_force / monotonic.at(x * R).normal_force, 1.0, 1e-12);
@@ -189,16 +199,23 @@ TEST(AllFamilies, ClosedCyclesDissipateNonNegativeEnergy) {
     if (std::string(name) != "hertz_mindlin") {
       EXPECT_GT(W, 0.0);
     }
-    // Random closed normal/tangential cycles (the path returns to its start).
+    // Random closed cycles (the path returns to its start). LIGGGHTS's history
+    // rule (Hertz–Mindlin) can gain energy when normal and shear motion
+    // combine (LiggghtsHistoryRuleCanGainEnergy): for it, cycles move either
+    // the approach or, at a fixed approach, the shear; the others get both.
+    const bool combined = std::string(name) != "hertz_mindlin";
     for (int trial = 0; trial < 20; ++trial) {
+      const bool shear_only = !combined && trial % 2 == 1;
+      const bool with_shear = combined || shear_only;
+      const double h_fixed = 0.25 * R * uniform(rng);
       LoadProgram random;
-      random.approach.assign(1, 0.0);
+      random.approach.assign(1, shear_only ? h_fixed : 0.0);
       random.tangential_displacement.assign(1, 0.0);
       for (int k = 0; k < 6; ++k) {
-        random.approach.push_back(0.25 * R * uniform(rng));
-        random.tangential_displacement.push_back(0.01 * R * (uniform(rng) - 0.5));
+        random.approach.push_back(shear_only ? h_fixed : 0.25 * R * uniform(rng));
+        random.tangential_displacement.push_back(with_shear ? 0.01 * R * (uniform(rng) - 0.5) : 0.0);
       }
-      random.approach.push_back(0);
+      random.approach.push_back(random.approach.front());
       random.tangential_displacement.push_back(0);
       random.steps_per_segment = 400;
       const auto rec = run_law_test(law, pair, random);
@@ -272,13 +289,19 @@ TEST(ElasticPlasticAdhesive, PullOffAndWorkOfSeparationFollowTheBondParameters) 
   }
 }
 
-TEST(Tabulated, ReproducesThePresetItWasSampledFrom) {
-  const ContactLaw preset = elastic_plastic_law();
+class TabulatedVsPreset : public ::testing::TestWithParam<double> {};
+
+// The kinks of the preset fall anywhere in the grid's segments as sigma_y
+// varies; the worst case must stay below 1e-4 at the default resolution.
+TEST_P(TabulatedVsPreset, ReproducesThePresetItWasSampledFrom) {
+  auto parameters = example_parameters();
+  parameters.yield_stress_Pa = GetParam();
+  const ContactLaw preset = elastic_plastic_law(parameters);
   const ContactLaw table = tabulated_from(preset);
   double worst = 0;
   // Same size as sampled, and another size (self-similar scaling through R_ref).
-  for (const double radius : {R, 0.37 * R}) {
-    const ContactPair pair = ContactPair::particles(radius, radius, mass, mass, 0.5);
+  for (const auto& [radius, partner] : {std::pair{R, R}, std::pair{0.37 * R, 0.37 * R}, std::pair{R, 3 * R}}) {
+    const ContactPair pair = ContactPair::particles(radius, partner, mass, mass, 0.5);
     for (double x_max = 1e-3; x_max <= 0.5; x_max *= 1.137) {
       Probe a{preset, pair}, b{table, pair};
       const auto compare = [&](double h) {
@@ -292,14 +315,14 @@ TEST(Tabulated, ReproducesThePresetItWasSampledFrom) {
       compare(x_max * radius);  // loading
       const double h_r = a.history.unloading.residual_approach;
       for (const double f : {0.9, 0.5, 0.1}) compare(h_r + f * (x_max * radius - h_r));  // unloading
-      if (radius == R) {
+      if (radius == R && partner == R) {
         compare(h_r - 0.5 * a.history.bond_envelope.peak_opening());  // bonded tension
       }
     }
   }
   // The worst case of log-log interpolation: the preset's kinks (elastic ->
   // transitional at h_p, transitional -> fully plastic at h_y) inside a segment.
-  const auto par = example_parameters();
+  const auto& par = parameters;
   const double p_y = par.hardness_factor * par.yield_stress_Pa;
   const double x_p = 0.5 * std::pow(3 * M_PI * p_y / (4 * E_star), 2);
   const double x_y = x_p * std::pow(2 * par.plastic_radius_factor, 2);
@@ -314,8 +337,9 @@ TEST(Tabulated, ReproducesThePresetItWasSampledFrom) {
     }
   }
   EXPECT_LT(worst, 1e-4);
-  std::cout << "worst relative difference tabulated vs preset: " << worst << "\n";
+  std::cout << "sigma_y = " << GetParam() << ": worst relative difference tabulated vs preset: " << worst << "\n";
 }
+INSTANTIATE_TEST_SUITE_P(YieldStresses, TabulatedVsPreset, ::testing::Values(2e6, 5e6, 5.1e6, 6e6, 12e6));
 
 TEST(AllFamilies, TangentialForceNeverExceedsItsCap) {
   std::mt19937_64 rng(7);
@@ -430,6 +454,150 @@ TEST(ElasticPlasticAdhesive, BondedShearFailsOnTheCombinedCriterion) {
     ASSERT_TRUE(broke);
     EXPECT_NEAR(F_before / expected, 1.0, 2e-3) << "tension fraction " << tension_fraction;
     EXPECT_EQ(p.history.bond, BondState::broken);
+  }
+}
+
+}  // namespace
+}  // namespace greenbody::dem
+
+namespace greenbody::dem {
+namespace {
+using namespace testing;
+
+// Shear at a light load, press (k_t grows at a fixed shear displacement),
+// unshear, release: under LIGGGHTS's rule the contact returns more work than it
+// took. This pins down that the Hertz–Mindlin preset is LIGGGHTS's model (the
+// peer benchmark), and that the other families' rule does not share the flaw.
+TEST(TangentialRules, LiggghtsHistoryRuleCanGainEnergyTheDissipativeRuleCannot) {
+  const auto cycle = [](const ContactLaw& law, double h_low, double h_high) {
+    LoadProgram p;
+    p.approach = {h_low, h_low, h_high, h_high, h_low};
+    p.tangential_displacement = {0, 0.002 * R, 0.002 * R, 0, 0};
+    p.steps_per_segment = 2000;
+    return work_done(run_law_test(law, equal_pair(10.0), p));
+  };
+  EXPECT_LT(cycle(hertz_law(), 0.01 * R, 0.05 * R), 0.0);
+  const ContactLaw epa = elastic_plastic_law();
+  // Start the dissipative families on their elastic branch (loaded to 0.1 R before).
+  for (const ContactLaw& law : {epa, tabulated_from(epa)}) {
+    Probe p{law, equal_pair(10.0)};
+    p.at(0.1 * R);
+    const double h_r = p.history.unloading.residual_approach;
+    LoadProgram prog;
+    const double lo = h_r + 0.3 * (0.1 * R - h_r), hi = h_r + 0.9 * (0.1 * R - h_r);
+    prog.approach = {0, 0.1 * R, lo, lo, hi, hi, lo};
+    prog.tangential_displacement = {0, 0, 0, 0.002 * R, 0.002 * R, 0, 0};
+    prog.steps_per_segment = 2000;
+    auto rec = run_law_test(law, equal_pair(10.0), prog);
+    rec.erase(rec.begin(), rec.begin() + 2 * prog.steps_per_segment);  // from the first visit of `lo` on
+    EXPECT_GE(work_done(rec), -1e-6 * gross_work(rec)) << law.family();
+  }
+}
+
+// Two granules colliding obliquely (normal and tangential relative motion,
+// no rotation), velocity Verlet on the relative coordinates; damped, with
+// friction. Kinetic energy can only go down, and for Hertz the normal
+// restitution is the set one whatever the tangential speed.
+struct ImpactOutcome {
+  double energy_ratio, normal_restitution;
+};
+ImpactOutcome oblique_impact(const ContactLaw& law, double v_n, double v_t) {
+  const ContactPair pair = ContactPair::particles(R, R, mass, mass, 0.3);
+  const double m = pair.effective_mass;
+  const double dt = 0.01 * std::sqrt(m / law.max_stiffness(0.02 * R, pair));
+  ContactHistory history;
+  double h = 0, u = 0, vh = v_n, vu = v_t, Fn = 0, Ft = 0;
+  for (int step = 0; step < 20000000; ++step) {
+    vh -= 0.5 * dt * Fn / m;
+    vu += 0.5 * dt * Ft / m;
+    h += dt * vh;
+    u += dt * vu;
+    ContactKinematics k;
+    k.approach = h;
+    k.approach_rate = vh;
+    k.tangential_increment = Vec3(dt * vu, 0, 0);
+    k.tangential_velocity = Vec3(vu, 0, 0);
+    const auto r = law.evaluate(pair, k, history);
+    Fn = r.normal_force;
+    Ft = r.tangential_force.x();
+    vh -= 0.5 * dt * Fn / m;
+    vu += 0.5 * dt * Ft / m;
+    if (history.h_max > 0 && r.branch == Branch::separated && vh < 0 && h < history.unloading.residual_approach - 1e-6 * R)
+      return {(vh * vh + vu * vu) / (v_n * v_n + v_t * v_t), -vh / v_n};
+  }
+  ADD_FAILURE() << "the granules did not separate";
+  return {NAN, NAN};
+}
+
+TEST(Damping, ObliqueImpactNeverGainsEnergyAndKeepsTheNormalRestitution) {
+  ContactLaw hertz = hertz_law(0.5);
+  ElasticPlasticAdhesiveParameters no_bond = example_parameters();
+  no_bond.bond_strength_Pa = 0;  // a bond would hold the granules together
+  const ContactLaw epa(ElasticPlasticAdhesiveNormal(no_bond), {0.5});
+  for (const ContactLaw& law : {hertz, epa, tabulated_from(epa)}) {
+    for (const double v_t : {0.0, 0.1, 1.0}) {
+      const auto out = oblique_impact(law, 0.1, v_t);
+      EXPECT_LE(out.energy_ratio, 1.0 + 1e-6) << law.family() << " v_t = " << v_t;
+      if (law.family() == "hertz_mindlin") {
+        EXPECT_NEAR(out.normal_restitution, 0.5, 3e-3) << "v_t = " << v_t;
+      }
+    }
+  }
+}
+
+TEST(TangentialRules, StoredForceFollowsARotatingContactPlane) {
+  const ContactLaw epa = elastic_plastic_law();
+  for (const ContactLaw& law : {hertz_law(), epa}) {
+    const ContactPair pair = equal_pair(10.0);
+    ContactHistory history;
+    ContactKinematics k;
+    k.approach = 0.05 * R;
+    law.evaluate(pair, k, history);
+    k.tangential_increment = Vec3(1e-3 * R, 0, 0);
+    const double before = law.evaluate(pair, k, history).tangential_force.norm();
+    // Turn the contact by 30 degrees about y with no new displacement.
+    const double angle = M_PI / 6;
+    k.normal = Vec3(std::sin(angle), 0, std::cos(angle));
+    k.tangential_increment.setZero();
+    const auto r = law.evaluate(pair, k, history);
+    EXPECT_NEAR(r.tangential_force.dot(k.normal), 0.0, 1e-12 * before) << law.family();
+    const double expected = law.family() == "hertz_mindlin" ? before * std::cos(angle) : before;  // LIGGGHTS projects
+    EXPECT_NEAR(r.tangential_force.norm() / expected, 1.0, 1e-12) << law.family();
+  }
+}
+
+TEST(ElasticPlasticAdhesive, DamagedBondUnloadsAndReloadsOnTheSecant) {
+  const ContactLaw law = elastic_plastic_law();
+  Probe p{law, equal_pair()};
+  p.at(0.2 * R);
+  const double h_r = p.history.unloading.residual_approach;
+  const BondEnvelope env = p.history.bond_envelope;
+  const double s_damage = 0.5 * (env.peak_opening() + env.failure_opening);
+  const double T_damage = -p.at(h_r - s_damage).normal_force;
+  EXPECT_NEAR(T_damage / env.envelope(s_damage), 1.0, 1e-12);
+  const double fraction = T_damage / env.pull_off_force;
+  EXPECT_NEAR(p.history.bond_strength_fraction(), fraction, 1e-12);
+  for (const double f : {0.5, 0.2, 0.9}) {  // back and forth below the largest opening
+    EXPECT_NEAR(-p.at(h_r - f * s_damage).normal_force / (f * T_damage), 1.0, 1e-12);
+  }
+  // Reloading past h_max makes a new bond over the larger area: healed.
+  p.at(0.21 * R);
+  EXPECT_EQ(p.history.bond_strength_fraction(), 1.0);
+  // Returning exactly to h_max does not.
+  Probe q{law, equal_pair()};
+  q.at(0.2 * R);
+  q.at(h_r - s_damage);
+  q.at(0.2 * R);
+  EXPECT_NEAR(q.history.bond_strength_fraction(), fraction, 1e-12);
+}
+
+TEST(AllFamilies, ZeroFrictionCarriesNoShearUnlessBonded) {
+  for (auto& [name, law] : families()) {
+    Probe p{law, ContactPair::particles(R, R, mass, mass, 0.0, /*bonding=*/false)};
+    p.at(0.1 * R);
+    const auto r = p.at(0.1 * R, 0.01 * R);
+    EXPECT_EQ(r.tangential_force.norm(), 0.0) << name;
+    EXPECT_TRUE(r.sliding) << name;
   }
 }
 
