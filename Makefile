@@ -1,11 +1,11 @@
 # The two commands of README.md, and the steps they are made of.
 #   make demo   install, build, run the bundled example, write its plots
-#   make test   install, build, run the whole test suite
+#   make test   install, build, run the whole test suite, then fuzz every reader
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build test demo sanitize clean
+.PHONY: deps configure build test demo sanitize fuzz clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -18,6 +18,7 @@ build: configure
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+	$(MAKE) fuzz
 
 demo: build
 	bash scripts/demo.sh $(BUILD) out/demo
@@ -26,5 +27,13 @@ demo: build
 sanitize:
 	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DGREENBODY_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
 
+# Every reader (TOML, CSV, HDF5) under libFuzzer + ASan/UBSan, FUZZ_SECONDS each.
+FUZZ_SECONDS ?= 30
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGREENBODY_WITH_FEM=OFF \
+	  -DGREENBODY_FUZZ=ON -DGREENBODY_FUZZ_SECONDS=$(FUZZ_SECONDS)
+	cmake --build build-fuzz -j$(JOBS) --target fuzz_case_file fuzz_csv fuzz_law_file
+	ctest --test-dir build-fuzz -L fuzz --output-on-failure
+
 clean:
-	rm -rf $(BUILD) build-sanitize out
+	rm -rf $(BUILD) build-sanitize build-fuzz out

@@ -100,7 +100,8 @@ std::string CsvTable::where(std::size_t row) const {
   return source_.string() + ":" + std::to_string(lines_.at(row));
 }
 
-CsvTable parse_csv(std::string_view text, std::string_view name, const std::vector<ColumnSpec>& expected) {
+CsvTable parse_csv(std::string_view text, std::string_view name, const std::vector<ColumnSpec>& expected,
+                   TrailingColumns trailing) {
   CsvTable table;
   table.source_ = std::string(name);
   table.columns_ = expected;
@@ -122,6 +123,7 @@ CsvTable parse_csv(std::string_view text, std::string_view name, const std::vect
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // byte-order mark of spreadsheet exports
   bool have_header = false;
   std::size_t header_line = 1;
+  std::size_t columns = expected.size();  // fields per row: the header's
   std::size_t line_number = 0;
   for (std::size_t start = 0; start < text.size();) {
     std::size_t end = text.find('\n', start);
@@ -136,11 +138,13 @@ CsvTable parse_csv(std::string_view text, std::string_view name, const std::vect
     if (!have_header) {
       have_header = true;
       header_line = line_number;
+      if (trailing == TrailingColumns::ignored) columns = std::max(fields.size(), expected.size());
       for (std::size_t i = 0; i < std::max(fields.size(), expected.size()); ++i) {
         std::string message;
         if (i >= fields.size()) {
           message = "column '" + expected[i].name + "': missing";
         } else if (i >= expected.size()) {
+          if (trailing == TrailingColumns::ignored) continue;
           message = "column '" + std::string(fields[i]) + "': not expected (extra column)";
         } else if (fields[i] != expected[i].name) {
           message = "column '" + std::string(fields[i]) + "': expected '" + expected[i].name + "' as column " +
@@ -155,14 +159,14 @@ CsvTable parse_csv(std::string_view text, std::string_view name, const std::vect
       continue;
     }
 
-    if (fields.size() != expected.size()) {
-      report(line_number, std::to_string(fields.size()) + " fields, expected " + std::to_string(expected.size()) +
+    if (fields.size() != columns) {
+      report(line_number, std::to_string(fields.size()) + " fields, expected " + std::to_string(columns) +
                               ". Each row needs: " + header);
       continue;
     }
     bool row_ok = true;
-    std::vector<double> numbers(fields.size());
-    for (std::size_t i = 0; i < fields.size(); ++i) {
+    std::vector<double> numbers(expected.size());
+    for (std::size_t i = 0; i < expected.size(); ++i) {
       const std::string defect = field_defect(expected[i], fields[i], numbers[i]);
       if (!defect.empty()) {
         report(line_number, "column '" + expected[i].name + "': " + defect);
@@ -170,7 +174,7 @@ CsvTable parse_csv(std::string_view text, std::string_view name, const std::vect
       }
     }
     if (!row_ok) continue;
-    for (std::size_t i = 0; i < fields.size(); ++i) {
+    for (std::size_t i = 0; i < expected.size(); ++i) {
       if (expected[i].kind == ColumnSpec::Kind::real) {
         table.reals_[i].push_back(numbers[i]);
       } else {
@@ -195,7 +199,8 @@ CsvTable parse_csv(std::string_view text, std::string_view name, const std::vect
   return table;
 }
 
-CsvTable read_csv(const std::filesystem::path& file, const std::vector<ColumnSpec>& expected) {
+CsvTable read_csv(const std::filesystem::path& file, const std::vector<ColumnSpec>& expected,
+                  TrailingColumns trailing) {
   std::ifstream in(file, std::ios::binary);
   if (!in || std::filesystem::is_directory(file)) {
     throw InputError(file.string() + ": cannot open the CSV file: " +
@@ -203,7 +208,7 @@ CsvTable read_csv(const std::filesystem::path& file, const std::vector<ColumnSpe
   }
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_csv(text.str(), file.string(), expected);
+  return parse_csv(text.str(), file.string(), expected, trailing);
 }
 
 // ------------------------------------------------------------------ CsvWriter

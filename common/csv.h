@@ -41,6 +41,11 @@ struct ColumnSpec {
   }
 };
 
+// Inputs from users are exact (an extra column is a mistake); outputs of other
+// tools promise "at least these columns" (DESIGN.md: curve.csv has at least
+// h_m,F_N,a_m,phase), so their later columns may be ignored.
+enum class TrailingColumns { rejected, ignored };
+
 // Columns by name. Asking for a column that was not expected, or as the wrong
 // kind, is a programming error (std::logic_error).
 class CsvTable {
@@ -53,7 +58,7 @@ class CsvTable {
   const std::filesystem::path& source() const { return source_; }
 
  private:
-  friend CsvTable parse_csv(std::string_view, std::string_view, const std::vector<ColumnSpec>&);
+  friend CsvTable parse_csv(std::string_view, std::string_view, const std::vector<ColumnSpec>&, TrailingColumns);
   std::size_t index_of(std::string_view column, ColumnSpec::Kind kind) const;
 
   std::filesystem::path source_;
@@ -63,9 +68,11 @@ class CsvTable {
   std::vector<std::size_t> lines_;                // source line of each row
 };
 
-CsvTable read_csv(const std::filesystem::path& file, const std::vector<ColumnSpec>& expected);
+CsvTable read_csv(const std::filesystem::path& file, const std::vector<ColumnSpec>& expected,
+                  TrailingColumns trailing = TrailingColumns::rejected);
 // The same for text in memory; `name` stands for the file in messages.
-CsvTable parse_csv(std::string_view text, std::string_view name, const std::vector<ColumnSpec>& expected);
+CsvTable parse_csv(std::string_view text, std::string_view name, const std::vector<ColumnSpec>& expected,
+                   TrailingColumns trailing = TrailingColumns::rejected);
 
 // One field of a row: a number or a text.
 class CsvCell {

@@ -15,8 +15,8 @@ packages=(
   libceres-dev libeigen3-dev
   # files: HDF5 1.10 openmpi flavour (the one deal.II links), TOML, CLI, format
   libhdf5-openmpi-dev hdf5-tools libtomlplusplus-dev libcli11-dev libfmt-dev
-  # tests
-  libgtest-dev libgmock-dev libbenchmark-dev numdiff
+  # tests; clang + its runtimes for the libFuzzer targets (make fuzz)
+  libgtest-dev libgmock-dev libbenchmark-dev numdiff clang-14 libclang-rt-14-dev libomp-14-dev
   # plots and report
   python3 python3-matplotlib python3-h5py python3-numpy
 )

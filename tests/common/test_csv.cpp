@@ -173,3 +173,21 @@ TEST_F(CsvWriterTest, NonFiniteIsWrittenAndThenRejectedOnReading) {
 
 }  // namespace
 }  // namespace greenbody::io
+
+TEST(Csv, TrailingColumnsOfAnotherToolsOutputMayBeIgnored) {
+  using greenbody::io::ColumnSpec;
+  using greenbody::io::TrailingColumns;
+  const std::string text = "h_m,F_N,plastic_dissipation_J\n0,0,0\n1e-6,2e-3,1e-9\n";
+  const std::vector<ColumnSpec> columns = {ColumnSpec::real("h_m"), ColumnSpec::real("F_N")};
+  EXPECT_THROW(greenbody::io::parse_csv(text, "curve.csv", columns), greenbody::io::InputError);
+  const auto table = greenbody::io::parse_csv(text, "curve.csv", columns, TrailingColumns::ignored);
+  ASSERT_EQ(table.rows(), 2u);
+  EXPECT_EQ(table.real("F_N")[1], 2e-3);
+  // Rows must still have as many fields as the header.
+  try {
+    greenbody::io::parse_csv("h_m,F_N,extra\n0,0\n", "curve.csv", columns, TrailingColumns::ignored);
+    FAIL() << "short row accepted";
+  } catch (const greenbody::io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("curve.csv:2: 2 fields, expected 3"), std::string::npos) << e.what();
+  }
+}

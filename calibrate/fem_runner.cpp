@@ -1,0 +1,184 @@
+#include "calibrate/fem_runner.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "common/csv.h"
+#include "common/errors.h"
+#include "common/sha256.h"
+
+extern char** environ;
+
+namespace greenbody::calibrate {
+
+namespace {
+constexpr const char* done_marker = "curve.csv";  // written atomically by greenbody-fem as its last result
+
+std::string tail_of(const std::filesystem::path& log, std::size_t lines) {
+  std::ifstream in(log);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(in, l);) all.push_back(l);
+  std::string out;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "  " + all[i] + "\n";
+  return out;
+}
+
+std::string format_real(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+}  // namespace
+
+FemRunner::FemRunner(FemRunnerOptions options) : options_(std::move(options)) {
+  if (options_.jobs < 1) options_.jobs = 1;
+  std::error_code ec;
+  std::filesystem::create_directories(options_.cache, ec);
+  if (ec) throw io::OutputError("FE run cache '" + options_.cache.string() + "': cannot create it: " + ec.message());
+}
+
+std::vector<std::filesystem::path> FemRunner::run(const std::vector<std::vector<std::string>>& jobs) {
+  struct Pending {
+    std::size_t index;
+    std::vector<std::string> argv;
+    std::filesystem::path dir;
+  };
+  std::vector<std::filesystem::path> dirs(jobs.size());
+  std::vector<Pending> pending;
+  std::map<std::string, std::size_t> first_of_key;  // identical jobs in one batch run once
+  std::vector<std::pair<std::size_t, std::size_t>> duplicates;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    std::vector<std::string> overrides = options_.base_overrides;
+    overrides.insert(overrides.end(), jobs[j].begin(), jobs[j].end());
+    std::string identity = options_.base_case.empty() ? "" : io::sha256_of_file(options_.base_case);
+    for (const auto& o : overrides) identity += "\n" + o;
+    const std::string key = io::sha256_hex(identity);
+    dirs[j] = options_.cache / key;
+    if (std::filesystem::exists(dirs[j] / done_marker)) {
+      ++cache_hits_;
+      continue;
+    }
+    if (auto it = first_of_key.find(key); it != first_of_key.end()) {
+      duplicates.emplace_back(j, it->second);
+      continue;
+    }
+    first_of_key[key] = j;
+    std::vector<std::string> argv = {options_.executable.string()};
+    if (!options_.base_case.empty()) argv.push_back(options_.base_case.string());
+    for (const auto& o : overrides) argv.insert(argv.end(), {"--set", o});
+    argv.insert(argv.end(), {"--out", dirs[j].string()});
+    pending.push_back({j, std::move(argv), dirs[j]});
+  }
+
+  std::map<pid_t, const Pending*> running;
+  std::string failures;
+  const auto reap_one = [&] {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) return;
+    const auto it = running.find(pid);
+    if (it == running.end()) return;
+    const Pending& p = *it->second;
+    running.erase(it);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && std::filesystem::exists(p.dir / done_marker);
+    if (!ok)
+      failures += "FE run " + p.dir.filename().string() + " failed (" +
+                  (WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
+                                     : "signal " + std::to_string(WTERMSIG(status))) +
+                  "); last lines of " + (p.dir / "fem.log").string() + ":\n" + tail_of(p.dir / "fem.log", 12);
+  };
+  for (const Pending& p : pending) {
+    while (static_cast<int>(running.size()) >= options_.jobs) reap_one();
+    std::filesystem::create_directories(p.dir);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    const std::string log = (p.dir / "fem.log").string();
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    std::vector<char*> argv;
+    for (const auto& a : p.argv) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0)
+      throw io::InputError("cannot start the FE solver '" + p.argv[0] + "': " + std::strerror(rc) +
+                           " (build it, or point [fem] executable at greenbody-fem)");
+    running[pid] = &p;
+    ++started_;
+  }
+  while (!running.empty()) reap_one();
+  if (!failures.empty()) throw io::InputError(failures);
+  for (const auto& [j, first] : duplicates) dirs[j] = dirs[first];
+  return dirs;
+}
+
+std::vector<std::string> FemPlateModel::overrides(const PlateRun& r) {
+  const double R = r.diameter / 2;
+  return {"contact.kind=plate",
+          "material.model=j2",
+          "material.hardening=linear",
+          "geometry.radius_m=" + format_real(R),
+          "material.youngs_modulus_Pa=" + format_real(r.material.youngs_modulus),
+          "material.poisson_ratio=" + format_real(r.material.poisson_ratio),
+          "material.yield_stress_Pa=" + format_real(r.material.yield_stress),
+          "material.hardening_modulus_Pa=" + format_real(r.material.hardening_modulus),
+          "loading.h_max_over_R=" + format_real(r.h_max / R),
+          "loading.unload=true"};
+}
+
+std::vector<PlateCurve> FemPlateModel::run(const std::vector<PlateRun>& batch) {
+  std::vector<std::vector<std::string>> jobs;
+  for (const auto& r : batch) jobs.push_back(overrides(r));
+  const auto dirs = runner_.run(jobs);
+  std::vector<PlateCurve> curves;
+  for (const auto& d : dirs) curves.push_back(read_fem_curve(d / "curve.csv"));
+  return curves;
+}
+
+PlateCurve read_fem_curve(const std::filesystem::path& file) {
+  using io::ColumnSpec;
+  const auto t = io::read_csv(file,
+                              {ColumnSpec::real("h_m"), ColumnSpec::real("F_N"), ColumnSpec::real("a_m"),
+                               ColumnSpec::text("phase", {"load", "unload", "reload", "tension"})},
+                              io::TrailingColumns::ignored);
+  PlateCurve c;
+  const auto& h = t.real("h_m");
+  const auto& F = t.real("F_N");
+  const auto& phase = t.text("phase");
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (phase[i] == "load") {
+      c.load_h.push_back(h[i]);
+      c.load_F.push_back(F[i]);
+    } else if (phase[i] == "unload") {
+      c.unload_h.push_back(h[i]);
+      c.unload_F.push_back(std::max(F[i], 0.0));
+    }
+  }
+  if (c.load_h.size() < 2 || c.unload_h.empty())
+    throw io::InputError(file.string() + ": an FE plate-test curve needs loading and unloading rows");
+  // The unloading branch starts at h_max: include that point, then order by h.
+  c.unload_h.push_back(c.load_h.back());
+  c.unload_F.push_back(c.load_F.back());
+  std::vector<std::size_t> order(c.unload_h.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return c.unload_h[a] < c.unload_h[b]; });
+  PlateCurve sorted = c;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    sorted.unload_h[i] = c.unload_h[order[i]];
+    sorted.unload_F[i] = c.unload_F[order[i]];
+  }
+  return sorted;
+}
+
+}  // namespace greenbody::calibrate
