@@ -2,18 +2,29 @@
 // and the check CI runs on a law file. A thin shell over greenbody_calibrate.
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 
+#include "calibrate/cli/material_command.h"
 #include "calibrate/law_check.h"
 #include "common/cli.h"
 #include "common/law_file.h"
 
 int main(int argc, char** argv) {
   using namespace greenbody;
-  CLI::App app{"greenbody calibration: check a contact_law.h5 against its FE runs "
-               "(the material and law fits follow)",
+  CLI::App app{"greenbody calibration: identify the granule material from plate tests; check a contact_law.h5 "
+               "against its FE runs (the law fit follows)",
                "greenbody-calibrate"};
   app.require_subcommand(1);
+
+  const config::Schema material_schema = calibrate::material_schema();
+  cli::CaseOptions material_options;
+  std::string tests_file;
+  auto* material = app.add_subcommand("material", "Identify the granule material (J2, linear hardening) by Ceres "
+                                                  "least squares of FE plate tests against every measured test; "
+                                                  "writes material.toml, fit_report.json, fit_curves.csv");
+  cli::add_case_options(*material, material_options, material_schema);
+  material->add_option("--tests", tests_file, "plate tests CSV (same as --set tests.plate_tests=FILE)");
 
   std::filesystem::path law_file;
   std::vector<double> tolerance(calibrate::law_branches().size(), NAN);
@@ -28,6 +39,12 @@ int main(int argc, char** argv) {
   }
 
   return cli::run_tool(app, argc, argv, [&] {
+    if (material->parsed()) {
+      if (!tests_file.empty()) material_options.overrides.push_back("tests.plate_tests=\"" + tests_file + "\"");
+      const auto c = cli::load_case(material_options, material_schema);
+      const auto self = std::filesystem::canonical("/proc/self/exe").string();
+      return calibrate::run_material(c, io::OutputDir(material_options.out_dir), cli::command_line(argc, argv), self);
+    }
     const io::LawFile file = io::read_law_file(law_file);
     const auto report = calibrate::check_law(file, tolerance);
     std::cout << law_file.string() << ": law '" << file.law_family << "' against its " << file.fe_runs.size()

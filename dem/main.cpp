@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/cli.h"
+#include "dem/cli/bench_compact.h"
 #include "dem/cli/commands.h"
 
 int main(int argc, char** argv) {
@@ -22,8 +23,19 @@ int main(int argc, char** argv) {
   auto* table = app.add_subcommand("law-table", "Sample an analytic preset onto the tables of a contact_law.h5");
   cli::add_case_options(*table, table_options, table_schema);
 
+  const config::Schema bench_schema = dem::bench_compact_schema();
+  cli::CaseOptions bench_options;
+  auto* bench = app.add_subcommand("bench-compact", "The peer benchmark die-fill-compact (../shared/bench/dem): "
+                                                    "compact a periodic packing with a punch; writes compaction.csv, "
+                                                    "summary.json and prints particle-steps/s");
+  cli::add_case_options(*bench, bench_options, bench_schema);
+
   return cli::run_tool(app, argc, argv, [&] {
     const std::string command = cli::command_line(argc, argv);
+    if (bench->parsed()) {
+      const auto c = cli::load_case(bench_options, bench_schema);
+      return dem::run_bench_compact(c, io::OutputDir(bench_options.out_dir), command);
+    }
     if (test->parsed()) {
       const auto c = cli::load_case(test_options, test_schema);
       return dem::run_law_test(c, io::OutputDir(test_options.out_dir), command);

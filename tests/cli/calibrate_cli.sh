@@ -19,4 +19,20 @@ expect 2 "check: not an HDF5 file" "fake.h5" -- "$calibrate" check fake.h5
 expect 2 "check: a sampled preset has no FE runs to check" "no /fe_runs|law-table" -- "$calibrate" check table/contact_law.h5
 expect 105 "check: a negative tolerance is refused by the parser" "tolerance" -- \
   "$calibrate" check table/contact_law.h5 --tolerance-load -1
+# material: documented defaults, a clear error without tests, a run through a stand-in FE solver
+expect 0 "material --print-defaults documents every table" "[tests]|[fit]|[fem]|plate_friction" -- \
+  "$calibrate" material --print-defaults
+"$calibrate" material --print-defaults > defaults_material.toml
+expect 2 "material: the defaults need the tests file" "tests.plate_tests|--tests" -- \
+  "$calibrate" material defaults_material.toml --out m0
+expect 2 "material: a malformed tests file names file and line" "bad.csv:2" -- \
+  bash -c "printf 'test_id,granule_diameter_m,approach_m,force_N\nA,-1,0,0\n' > bad.csv && '$calibrate' material --tests bad.csv --out m1"
+expect 0 "material: fit through the FE runner" "material: E =" -- "$calibrate" material \
+  --tests "$src/examples/powder_A/granule_tests/plate_tests.csv" --set fem.executable="$src/tests/calibrate/fake_fem.py" \
+  --set fit.max_iterations=3 --out m2
+expect 0 "material: writes material.toml with a [material] table" "[material]|youngs_modulus_Pa" -- cat m2/material.toml
+expect 0 "material: writes the fit report" "standard_error|rms_over_F_max" -- cat m2/fit_report.json
+expect 0 "material: a rerun reuses the cached FE runs" "material: E =" -- "$calibrate" material \
+  --tests "$src/examples/powder_A/granule_tests/plate_tests.csv" --set fem.executable=/nonexistent \
+  --set fem.cache="$scratch/m2/fe_runs" --set fit.max_iterations=3 --out m3
 finish

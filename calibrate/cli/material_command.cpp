@@ -1,0 +1,162 @@
+#include "calibrate/cli/material_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "calibrate/fem_runner.h"
+#include "calibrate/material/material_fit.h"
+#include "common/cli.h"
+#include "common/csv.h"
+#include "common/errors.h"
+#include "common/json.h"
+#include "common/sha256.h"
+
+namespace greenbody::calibrate {
+
+using config::Range;
+
+config::Schema material_schema() {
+  config::Schema s("greenbody-calibrate material");
+  s.table("tests", "The measured single-granule plate tests")
+      .string("plate_tests", "",
+              "CSV test_id,granule_diameter_m,approach_m,force_N (rows in time order, loading then unloading); "
+              "relative to this case file; also --tests")
+      .real("plate_friction", 0.3, "", "Coulomb friction between granule and plates during the tests",
+            Range::at_least(0));
+  s.table("fit", "The least-squares identification")
+      .string("model", "j2", "material model identified: J2 with linear isotropic hardening", {"j2"})
+      .real("poisson_ratio", 0.3, "", "Poisson's ratio, fixed (force-approach data do not determine it)",
+            Range{-1.0, 0.5, true, true})
+      .boolean("fit_hardening", true, "identify the hardening modulus (false: keep the initial guess)")
+      .integer("max_iterations", 20, "Levenberg-Marquardt iterations at most", Range::between(1, 500))
+      .real("huber_scale", 3.0, "", "Huber loss threshold in units of the estimated noise", Range::above(0))
+      .real("log_step", 0.01, "", "central-difference step in ln(parameter)", Range{1e-6, 0.5, false, false});
+  s.table("fem", "The FE plate test each evaluation runs")
+      .string("executable", "", "greenbody-fem to run; empty: the one beside greenbody-calibrate")
+      .string("refinement", "coarse", "mesh refinement level of the FE runs (a geometry.refinement of fem)")
+      .integer("jobs", 2, "FE runs at a time (processes)", Range::between(1, 256))
+      .string("cache", "", "folder of the FE runs, reused across calibrations; empty: OUT/fe_runs");
+  return s;
+}
+
+namespace {
+std::filesystem::path relative_to_case(const config::Case& c, const std::string& file) {
+  std::filesystem::path p(file);
+  if (p.is_relative() && !c.source().empty()) p = c.source().parent_path() / p;
+  return p;
+}
+
+std::string material_toml(const MaterialFitResult& fit, const std::string& provenance) {
+  const auto& m = fit.material;
+  char buf[4096];
+  std::string stats;
+  for (const auto& p : fit.parameters) {
+    std::snprintf(buf, sizeof buf, "#   %-22s %.6g +- %.3g (initial %.6g)\n", p.name.c_str(), p.value, p.standard_error,
+                  p.initial);
+    stats += buf;
+  }
+  for (const auto& r : fit.residuals) {
+    std::snprintf(buf, sizeof buf, "#   test %-10s RMS %.3g F_max, %.3g noise sigmas\n", r.id.c_str(), r.rms_relative,
+                  r.rms_scaled);
+    stats += buf;
+  }
+  const std::string table = "[material]\nmodel = \"j2\"\nyoungs_modulus_Pa = " + io::json_number(m.youngs_modulus) +
+                            "\npoisson_ratio = " + io::json_number(m.poisson_ratio) +
+                            "\nyield_stress_Pa = " + io::json_number(m.yield_stress) +
+                            "\nhardening = \"linear\"\nhardening_modulus_Pa = " + io::json_number(m.hardening_modulus) + "\n";
+  return "# The granule material identified by greenbody-calibrate material: the [material]\n"
+         "# table of an fem case. " + provenance + "\n# Fit: " + fit.termination + "\n" + stats +
+         (fit.identifiable ? "" : "# NOT IDENTIFIABLE: " + fit.identifiability_note + "\n") + "\n" + table;
+}
+}  // namespace
+
+int run_material(const config::Case& c, const io::OutputDir& out, const std::string& command, const std::string& self) {
+  const std::string& tests_key = c.string("tests.plate_tests");
+  if (tests_key.empty())
+    throw io::InputError("key 'tests.plate_tests' is empty: give the plate tests with --tests FILE.csv or in the case");
+  const auto tests_file = relative_to_case(c, tests_key);
+  const auto tests = read_plate_tests(tests_file);
+
+  FemRunnerOptions runner_options;
+  runner_options.executable = c.string("fem.executable").empty()
+                                  ? std::filesystem::path(self).parent_path() / "greenbody-fem"
+                                  : relative_to_case(c, c.string("fem.executable"));
+  runner_options.cache = c.string("fem.cache").empty() ? out.path_of("fe_runs") : relative_to_case(c, c.string("fem.cache"));
+  runner_options.jobs = static_cast<int>(c.integer("fem.jobs"));
+  char friction[64];
+  std::snprintf(friction, sizeof friction, "contact.friction=%.17g", c.real("tests.plate_friction"));
+  runner_options.base_overrides = {"geometry.refinement=" + c.string("fem.refinement"), friction};
+  FemRunner runner(runner_options);
+  FemPlateModel model(runner);
+
+  MaterialFitOptions options;
+  options.poisson_ratio = c.real("fit.poisson_ratio");
+  options.fit_hardening = c.boolean("fit.fit_hardening");
+  options.max_iterations = static_cast<int>(c.integer("fit.max_iterations"));
+  options.huber_scale = c.real("fit.huber_scale");
+  options.log_step = c.real("fit.log_step");
+
+  out.write_effective_case(c, command);
+  std::printf("material: %zu plate tests from %s; FE model %s (%s), %d jobs\n", tests.size(), tests_file.c_str(),
+              model.name().c_str(), runner_options.executable.c_str(), runner_options.jobs);
+  const MaterialFitResult fit = fit_material(tests, model, options);
+
+  // Data against the fitted model, sample by sample.
+  const std::vector<PlateRun> final_runs = [&] {
+    std::vector<PlateRun> b;
+    for (const auto& t : tests) b.push_back({fit.material, t.diameter, t.h_max()});
+    return b;
+  }();
+  const auto curves = model.run(final_runs);
+  io::CsvWriter csv(out.path_of("fit_curves.csv"),
+                    {"test_id", "granule_diameter_m", "approach_m", "force_N", "model_force_N", "noise_N", "phase"});
+  for (std::size_t t = 0; t < tests.size(); ++t) {
+    const auto F = predicted_forces(tests[t], curves[t]);
+    for (std::size_t i = 0; i < F.size(); ++i)
+      csv.row({tests[t].id, tests[t].diameter, tests[t].approach[i], tests[t].force[i], F[i], tests[t].noise[i],
+               tests[t].loading(i) ? "load" : "unload"});
+  }
+  csv.commit();
+
+  const std::string tests_sha = io::sha256_of_file(tests_file);
+  io::JsonObject report;
+  report.add("tool", cli::version_string("greenbody-calibrate material"))
+      .add("created_utc", io::utc_timestamp())
+      .add("plate_tests", tests_file.string())
+      .add("plate_tests_sha256", tests_sha)
+      .add("case_sha256", c.sha256())
+      .add("fe_model", model.name())
+      .add("termination", fit.termination)
+      .add("iterations", fit.iterations)
+      .add("fe_runs", fit.model_runs)
+      .add("final_cost", fit.final_cost)
+      .add("identifiable", fit.identifiable);
+  if (!fit.identifiable) report.add("identifiability_note", fit.identifiability_note);
+  io::JsonObject parameters;
+  for (const auto& p : fit.parameters) {
+    io::JsonObject q;
+    q.add("value", p.value).add("standard_error", p.standard_error).add("initial", p.initial).add("unit", p.unit);
+    parameters.add(p.name, q);
+  }
+  report.add("parameters", parameters);
+  report.add("correlation", fit.correlation);
+  io::JsonObject residuals;
+  for (const auto& r : fit.residuals) {
+    io::JsonObject q;
+    q.add("rms_over_F_max", r.rms_relative).add("rms_over_noise", r.rms_scaled);
+    residuals.add(r.id, q);
+  }
+  report.add("residuals", residuals);
+  out.write("fit_report.json", report.str());
+  out.write("material.toml", material_toml(fit, "plate tests " + tests_file.filename().string() + " (sha256 " +
+                                                    tests_sha.substr(0, 12) + "), " + io::utc_timestamp()));
+
+  std::printf("material: E = %.4g Pa, sigma_y0 = %.4g Pa, H = %.4g Pa (%s) after %d iterations, %d FE runs -> %s\n",
+              fit.material.youngs_modulus, fit.material.yield_stress, fit.material.hardening_modulus,
+              fit.identifiable ? "identifiable" : "NOT identifiable", fit.iterations, fit.model_runs,
+              out.path_of("material.toml").c_str());
+  return 0;
+}
+
+}  // namespace greenbody::calibrate

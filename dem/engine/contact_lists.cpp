@@ -1,0 +1,273 @@
+#include "dem/engine/contact_lists.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace greenbody::dem {
+
+namespace {
+
+// Copies into the new rows the histories of the entries the old rows shared
+// with them. Both rows are sorted by key, so one linear merge suffices.
+template <class Key>
+void merge_row(const Key* old_keys, const ContactHistory* old_history, std::size_t old_count, const Key* new_keys,
+               ContactHistory* new_history, std::size_t new_count) {
+  std::size_t a = 0;
+  for (std::size_t b = 0; b < new_count; ++b) {
+    while (a < old_count && old_keys[a] < new_keys[b]) ++a;
+    new_history[b] = (a < old_count && old_keys[a] == new_keys[b]) ? old_history[a] : ContactHistory{};
+  }
+}
+
+template <class T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+
+}  // namespace
+
+void ContactLists::build(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box,
+                         double skin, bool parallel) {
+  if (particles.size() >= std::size_t(0xffffffffu))
+    throw std::length_error("contact lists: more particles than 32-bit indices can address");
+  build_pairs(particles, box, skin, parallel);
+  build_walls(particles, walls, skin, parallel);
+  position_at_build_ = particles.position;
+  wall_point_at_build_.resize(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w) wall_point_at_build_[w] = walls[w].point;
+}
+
+void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box, double skin, bool parallel) {
+  const std::size_t n = P.size();
+  const double cutoff = 2.0 * P.largest_radius() + skin;
+
+  // The grid: cells at least one cutoff wide. Periodic directions span [0, L);
+  // open ones the particles' extent.
+  std::array<double, 3> lo{}, width{};
+  std::array<long, 3> cells{1, 1, 1};
+  for (int k = 0; k < 3; ++k) {
+    double extent;
+    if (box.periodic[k]) {
+      lo[k] = 0;
+      extent = box.length[k];
+    } else {
+      double a = 0, b = 0;
+      if (n > 0) {
+        a = b = P.position[0][k];
+        for (std::size_t i = 1; i < n; ++i) {
+          a = std::min(a, P.position[i][k]);
+          b = std::max(b, P.position[i][k]);
+        }
+      }
+      lo[k] = a;
+      extent = std::max(b - a, cutoff);
+    }
+    cells[k] = std::max(1L, static_cast<long>(std::floor(extent / cutoff)));
+    if (box.periodic[k] && cells[k] < 3)
+      throw std::invalid_argument("periodic box: L_" + std::string(1, char('x' + k)) + " = " +
+                                  std::to_string(box.length[k]) +
+                                  " m must be at least three cutoffs 3 (2 R_max + skin) = " +
+                                  std::to_string(3 * cutoff) + " m (minimum image and the 27-cell stencil)");
+    if (!box.periodic[k]) cells[k] = std::min(cells[k], 1024L);  // a stray particle must not explode the grid
+    width[k] = extent / static_cast<double>(cells[k]);
+  }
+  const long n_cells = cells[0] * cells[1] * cells[2];
+
+  // Counting sort of the particles into cells; members ascend within a cell.
+  cell_of_.resize(n);
+  cell_start_.assign(n_cells + 1, 0);
+  const auto coordinate = [&](double x, int k) {
+    const long c = static_cast<long>((x - lo[k]) / width[k]);
+    return std::clamp(c, 0L, cells[k] - 1);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = P.position[i];
+    const long c = coordinate(x.x(), 0) + cells[0] * (coordinate(x.y(), 1) + cells[1] * coordinate(x.z(), 2));
+    cell_of_[i] = static_cast<Index>(c);
+    ++cell_start_[c + 1];
+  }
+  for (long c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_members_.resize(n);
+  {
+    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of_[i]]++] = static_cast<Index>(i);
+  }
+
+  const bool had_rows = pair_offsets_.size() == n + 1;  // a previous build for these particles
+  std::vector<Index> new_offsets(n + 1, 0), new_partner;
+  std::vector<ContactHistory> new_history;
+  std::vector<std::vector<Index>> found(static_cast<std::size_t>(omp_get_max_threads()));
+
+#pragma omp parallel if (parallel)
+  {
+    std::vector<Index>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    mine.clear();
+    // Pass 1: each thread collects the sorted rows of its (static, hence
+    // contiguous and repeatable) block of particles.
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t first = mine.size();
+      const Vec3& xi = P.position[i];
+      const double Ri = P.radius[i];
+      const long c = cell_of_[i];
+      const long cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
+      for (long dz = -1; dz <= 1; ++dz) {
+        long z = cz + dz;
+        if (box.periodic[2]) z = (z + cells[2]) % cells[2];
+        else if (z < 0 || z >= cells[2]) continue;
+        for (long dy = -1; dy <= 1; ++dy) {
+          long y = cy + dy;
+          if (box.periodic[1]) y = (y + cells[1]) % cells[1];
+          else if (y < 0 || y >= cells[1]) continue;
+          for (long dx = -1; dx <= 1; ++dx) {
+            long x = cx + dx;
+            if (box.periodic[0]) x = (x + cells[0]) % cells[0];
+            else if (x < 0 || x >= cells[0]) continue;
+            const long cell = x + cells[0] * (y + cells[1] * z);
+            for (Index m = cell_start_[cell]; m < cell_start_[cell + 1]; ++m) {
+              const Index j = cell_members_[m];
+              if (j <= i) continue;
+              const double reach = Ri + P.radius[j] + skin;
+              if (box.minimum_image(xi - P.position[j]).squaredNorm() < reach * reach) mine.push_back(j);
+            }
+          }
+        }
+      }
+      // A bonded contact stays a candidate however far it has opened: its
+      // bond is the law's to break, not the list's to forget.
+      if (had_rows)
+        for (Index k = pair_offsets_[i]; k < pair_offsets_[i + 1]; ++k)
+          if (pair_history_[k].bond == BondState::intact) mine.push_back(pair_partner_[k]);
+      std::sort(mine.begin() + static_cast<long>(first), mine.end());
+      mine.erase(std::unique(mine.begin() + static_cast<long>(first), mine.end()), mine.end());
+      new_offsets[i + 1] = static_cast<Index>(mine.size() - first);
+    }
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) new_offsets[i + 1] += new_offsets[i];
+      new_partner.resize(new_offsets[n]);
+      new_history.resize(new_offsets[n]);
+    }
+    // Pass 2: the same static schedule gives each thread the same rows, in
+    // order, so its buffer is read back sequentially; then the history merge.
+    std::size_t cursor = 0;
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Index b = new_offsets[i], e = new_offsets[i + 1];
+      std::copy(mine.begin() + static_cast<long>(cursor), mine.begin() + static_cast<long>(cursor + (e - b)),
+                new_partner.begin() + b);
+      cursor += e - b;
+      if (had_rows) {
+        const Index ob = pair_offsets_[i], oe = pair_offsets_[i + 1];
+        merge_row(pair_partner_.data() + ob, pair_history_.data() + ob, oe - ob, new_partner.data() + b,
+                  new_history.data() + b, e - b);
+      }
+    }
+  }
+  pair_offsets_.swap(new_offsets);
+  pair_partner_.swap(new_partner);
+  pair_history_.swap(new_history);
+
+  // Transpose: the entries where each particle is the second body, in
+  // ascending first body (the fill runs through the rows in order).
+  second_offsets_.assign(n + 1, 0);
+  for (const Index j : pair_partner_) ++second_offsets_[j + 1];
+  for (std::size_t j = 0; j < n; ++j) second_offsets_[j + 1] += second_offsets_[j];
+  second_entries_.resize(pair_partner_.size());
+  std::vector<Index> fill(second_offsets_.begin(), second_offsets_.end() - 1);
+  for (Index k = 0; k < pair_partner_.size(); ++k) second_entries_[fill[pair_partner_[k]]++] = k;
+}
+
+void ContactLists::build_walls(const Particles& P, const std::vector<Wall>& walls, double skin, bool parallel) {
+  const std::size_t n = P.size();
+  std::vector<Index> new_offsets(n + 1, 0), new_index;
+  std::vector<ContactHistory> new_history;
+  const bool had_rows = wall_offsets_.size() == n + 1;
+  const auto bonded = [&](std::size_t i, std::size_t w) {  // kept however far it opened (see build_pairs)
+    if (!had_rows) return false;
+    for (Index k = wall_offsets_[i]; k < wall_offsets_[i + 1]; ++k)
+      if (wall_index_[k] == w) return wall_history_[k].bond == BondState::intact;
+    return false;
+  };
+  const auto near = [&](std::size_t i, std::size_t w) {
+    return walls[w].proximity(P.position[i]).distance < P.radius[i] + skin || bonded(i, w);
+  };
+#pragma omp parallel if (parallel)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      Index count = 0;
+      for (std::size_t w = 0; w < walls.size(); ++w) count += near(i, w) ? 1 : 0;
+      new_offsets[i + 1] = count;
+    }
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) new_offsets[i + 1] += new_offsets[i];
+      new_index.resize(new_offsets[n]);
+      new_history.resize(new_offsets[n]);
+    }
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      Index e = new_offsets[i];
+      for (std::size_t w = 0; w < walls.size(); ++w)
+        if (near(i, w)) new_index[e++] = static_cast<Index>(w);
+      const Index b = new_offsets[i];
+      if (had_rows) {
+        const Index ob = wall_offsets_[i], oe = wall_offsets_[i + 1];
+        merge_row(wall_index_.data() + ob, wall_history_.data() + ob, oe - ob, new_index.data() + b,
+                  new_history.data() + b, e - b);
+      }
+    }
+  }
+  wall_offsets_.swap(new_offsets);
+  wall_index_.swap(new_index);
+  wall_history_.swap(new_history);
+}
+
+double ContactLists::largest_particle_displacement(const Particles& P, const PeriodicBox& box, bool parallel) const {
+  if (position_at_build_.size() != P.size()) return std::numeric_limits<double>::infinity();
+  double largest = 0;
+  const std::size_t n = P.size();
+#pragma omp parallel for schedule(static) reduction(max : largest) if (parallel)
+  for (std::size_t i = 0; i < n; ++i)
+    largest = std::max(largest, box.minimum_image(P.position[i] - position_at_build_[i]).squaredNorm());
+  return std::sqrt(largest);
+}
+
+double ContactLists::largest_wall_displacement(const std::vector<Wall>& walls) const {
+  if (wall_point_at_build_.size() != walls.size()) return std::numeric_limits<double>::infinity();
+  double largest = 0;
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    largest = std::max(largest, (walls[w].point - wall_point_at_build_[w]).norm());
+  return largest;
+}
+
+long ContactLists::find_pair(std::size_t i, std::size_t j) const {
+  if (i > j) std::swap(i, j);
+  if (i + 1 >= pair_offsets_.size()) return -1;
+  const auto b = pair_partner_.begin() + pair_offsets_[i], e = pair_partner_.begin() + pair_offsets_[i + 1];
+  const auto it = std::lower_bound(b, e, static_cast<Index>(j));
+  return (it != e && *it == j) ? static_cast<long>(it - pair_partner_.begin()) : -1;
+}
+
+long ContactLists::find_wall(std::size_t i, std::size_t wall) const {
+  if (i + 1 >= wall_offsets_.size()) return -1;
+  for (Index k = wall_offsets_[i]; k < wall_offsets_[i + 1]; ++k)
+    if (wall_index_[k] == wall) return k;
+  return -1;
+}
+
+std::size_t ContactLists::memory_bytes() const {
+  return bytes(pair_offsets_) + bytes(pair_partner_) + bytes(pair_history_) + bytes(second_offsets_) +
+         bytes(second_entries_) + bytes(wall_offsets_) + bytes(wall_index_) + bytes(wall_history_) +
+         bytes(position_at_build_) + bytes(wall_point_at_build_) + bytes(cell_start_) + bytes(cell_members_) +
+         bytes(cell_of_);
+}
+
+}  // namespace greenbody::dem

@@ -1,0 +1,95 @@
+#pragma once
+// Verlet lists with the contact histories they carry.
+//
+// Pair candidates: every pair i < j with |x_i - x_j| < R_i + R_j + skin when
+// the list is built, and every pair holding an intact bond however far it has
+// opened (the law breaks bonds, not the list), stored row by row (compressed
+// sparse rows): row i holds its partners j > i in ascending order, and the
+// ContactHistory of each pair sits beside it. Wall candidates: every
+// (particle, wall) with a gap below the skin or an intact bond, in rows of
+// ascending wall index. Histories are therefore keyed by the ordered pair
+// (i, j) or (i, wall), and a rebuild merges each new sorted row with the old
+// one (a linear merge per row, independent across rows), so a contact keeps
+// its history through any number of rebuilds.
+//
+// Candidates are found with a cell list (Allen & Tildesley 1987, sec. 5.3.2;
+// LAMMPS "neighbor bin"): cells at least one largest cutoff 2 R_max + skin
+// wide, so the 27 cells around a particle's own hold all its partners whatever
+// the size ratio (small granules merely share a cell with more others).
+//
+// The transposed index (for each particle, the entries where it is the second
+// body j, in ascending i) lets the force reduction visit every contact of a
+// particle in a fixed order without atomics: results are bitwise the same for
+// any thread count.
+#include <cstdint>
+#include <vector>
+
+#include "dem/engine/particles.h"
+#include "dem/engine/periodic_box.h"
+#include "dem/engine/walls.h"
+
+namespace greenbody::dem {
+
+class ContactLists {
+ public:
+  using Index = std::uint32_t;
+
+  // Rebuilds both lists for the current positions, carrying over the history
+  // of every pair that is still a candidate. `parallel`: use the OpenMP team
+  // (the lists do not depend on it).
+  void build(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box, double skin,
+             bool parallel = true);
+
+  // Largest displacement of a particle and of a wall since the last build [m].
+  double largest_particle_displacement(const Particles& particles, const PeriodicBox& box,
+                                       bool parallel = true) const;
+  double largest_wall_displacement(const std::vector<Wall>& walls) const;
+
+  // Where particle i was at the last build (to tell when to rebuild).
+  const Vec3& position_at_build(std::size_t i) const { return position_at_build_[i]; }
+  bool built_for(std::size_t particles, std::size_t walls) const {
+    return position_at_build_.size() == particles && wall_point_at_build_.size() == walls &&
+           pair_offsets_.size() == particles + 1;
+  }
+
+  // Row i of the pair list: entries [pair_begin(i), pair_end(i)).
+  Index pair_begin(std::size_t i) const { return pair_offsets_[i]; }
+  Index pair_end(std::size_t i) const { return pair_offsets_[i + 1]; }
+  Index partner(Index entry) const { return pair_partner_[entry]; }
+  ContactHistory& pair_history(Index entry) { return pair_history_[entry]; }
+  const ContactHistory& pair_history(Index entry) const { return pair_history_[entry]; }
+  // Entries where particle j is the second body.
+  Index second_begin(std::size_t j) const { return second_offsets_[j]; }
+  Index second_end(std::size_t j) const { return second_offsets_[j + 1]; }
+  Index second_entry(Index k) const { return second_entries_[k]; }
+
+  Index wall_begin(std::size_t i) const { return wall_offsets_[i]; }
+  Index wall_end(std::size_t i) const { return wall_offsets_[i + 1]; }
+  Index wall_of(Index entry) const { return wall_index_[entry]; }
+  ContactHistory& wall_history(Index entry) { return wall_history_[entry]; }
+  const ContactHistory& wall_history(Index entry) const { return wall_history_[entry]; }
+
+  std::size_t pair_entries() const { return pair_partner_.size(); }
+  std::size_t wall_entries() const { return wall_index_.size(); }
+  // Entry of the pair (i, j) (either order) or of (i, wall); -1 if not a candidate.
+  long find_pair(std::size_t i, std::size_t j) const;
+  long find_wall(std::size_t i, std::size_t wall) const;
+
+  std::size_t memory_bytes() const;
+
+ private:
+  void build_pairs(const Particles& particles, const PeriodicBox& box, double skin, bool parallel);
+  void build_walls(const Particles& particles, const std::vector<Wall>& walls, double skin, bool parallel);
+
+  std::vector<Index> pair_offsets_{0}, pair_partner_;
+  std::vector<ContactHistory> pair_history_;
+  std::vector<Index> second_offsets_{0}, second_entries_;
+  std::vector<Index> wall_offsets_{0}, wall_index_;
+  std::vector<ContactHistory> wall_history_;
+  std::vector<Vec3> position_at_build_;
+  std::vector<Vec3> wall_point_at_build_;
+  // Scratch of the cell list, kept to avoid reallocating at every build.
+  std::vector<Index> cell_start_, cell_members_, cell_of_;
+};
+
+}  // namespace greenbody::dem

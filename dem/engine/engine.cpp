@@ -1,0 +1,334 @@
+#include "dem/engine/engine.h"
+
+#include <Eigen/Geometry>  // cross products
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+namespace greenbody::dem {
+
+namespace {
+
+template <class T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+
+// The kinematics of one contact (sign conventions in engine.h). Body 2 is a
+// particle (arm_2 > 0) or a wall (arm_2 = 0, omega_2 = 0).
+inline ContactKinematics contact_kinematics(double approach, const Vec3& normal, const Vec3& relative_velocity,
+                                            double arm_1, const Vec3& omega_1, double arm_2, const Vec3& omega_2,
+                                            double interval) {
+  ContactKinematics k;
+  k.approach = approach;
+  k.normal = normal;
+  const Vec3 v_contact = relative_velocity - (arm_1 * omega_1 + arm_2 * omega_2).cross(normal);
+  const double v_normal = v_contact.dot(normal);
+  k.approach_rate = -v_normal;
+  k.tangential_velocity = v_contact - v_normal * normal;
+  k.tangential_increment = interval * k.tangential_velocity;
+  return k;
+}
+
+// A contact whose bodies are apart and that holds no bond: the law would
+// return "separated" and clear the tangential spring; do that without calling
+// it. Once the gap exceeds the skin the contact is forgotten altogether (see
+// engine.h: this keeps results independent of when the lists are rebuilt).
+inline void release(ContactHistory& history, bool beyond_skin) {
+  if (beyond_skin) {
+    if (history.h_max != 0 || history.bond != BondState::none || history.tangential_stiffness != 0)
+      history = ContactHistory{};
+  } else if (history.tangential_stiffness != 0) {
+    history.tangential_force.setZero();
+    history.tangential_stiffness = 0;
+  }
+}
+
+}  // namespace
+
+Engine::Engine(ContactLaw law, Particles particles, std::vector<Wall> walls, EngineSettings settings)
+    : law_(std::move(law)), particles_(std::move(particles)), walls_(std::move(walls)), settings_(settings) {
+  if (!(settings_.skin > 0)) throw std::invalid_argument("engine: the Verlet skin must be positive");
+  for (int k = 0; k < 3; ++k)
+    if (settings_.box.periodic[k] && !(settings_.box.length[k] > 0))
+      throw std::invalid_argument("engine: a periodic direction needs a positive box length");
+}
+
+void Engine::setup() {
+  limits_ = dem::time_step_limits(law_, particles_, settings_.stiffness_approach_over_radius);
+  check_time_step(settings_.time_step, limits_, settings_.rayleigh_fraction_limit);
+  for (auto& x : particles_.position) {
+    for (int k = 0; k < 3; ++k)
+      if (settings_.box.periodic[k]) x[k] -= settings_.box.length[k] * std::floor(x[k] / settings_.box.length[k]);
+  }
+  if (settings_.sort_particles && original_index_.empty()) sort_particles();
+  rebuild_lists();
+  compute_forces(0.0);
+  ready_ = true;
+}
+
+void Engine::sort_particles() {
+  Particles& P = particles_;
+  const std::size_t n = P.size();
+  if (n == 0) return;
+  // Cells one cutoff wide, numbered x fastest: the order of the cell list.
+  const double width = 2.0 * P.largest_radius() + settings_.skin;
+  Vec3 lo = P.position[0], hi = P.position[0];
+  for (const Vec3& x : P.position) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  std::array<std::uint64_t, 3> cells{};
+  for (int k = 0; k < 3; ++k) cells[k] = static_cast<std::uint64_t>((hi[k] - lo[k]) / width) + 1;
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<std::uint64_t, 3> c{};
+    for (int k = 0; k < 3; ++k) c[k] = static_cast<std::uint64_t>((P.position[i][k] - lo[k]) / width);
+    key[i] = c[0] + cells[0] * (c[1] + cells[1] * c[2]);
+  }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  const auto permute = [&](auto& v) {
+    auto copy = v;
+    for (std::size_t i = 0; i < n; ++i) v[i] = copy[order[i]];
+  };
+  permute(P.position);
+  permute(P.velocity);
+  permute(P.angular_velocity);
+  permute(P.force);
+  permute(P.torque);
+  permute(P.radius);
+  permute(P.mass);
+  permute(P.inverse_mass);
+  permute(P.inverse_inertia);
+  original_index_ = std::move(order);
+}
+
+void Engine::rebuild_lists() {
+  lists_.build(particles_, walls_, settings_.box, settings_.skin, parallel());
+  // The entries changed: every slot starts empty (the force loop writes the
+  // touching ones and clears a slot only when its contact opens).
+  pair_forces_.assign(lists_.pair_entries(), PairForce{});
+  pair_touching_.assign(lists_.pair_entries(), 0);
+  wall_forces_.assign(lists_.wall_entries(), WallForce{});
+  ++rebuilds_;
+}
+
+bool Engine::lists_outdated(double d_p) const {
+  if (!lists_.built_for(particles_.size(), walls_.size())) return true;
+  // Two particles closing on each other each by d_p, or a particle and a wall
+  // by d_p + d_w, may have crossed the skin (the Verlet criterion).
+  const double d_w = lists_.largest_wall_displacement(walls_);
+  return 2.0 * d_p > settings_.skin || d_p + d_w > settings_.skin;
+}
+
+void Engine::step() {
+  if (!ready_) setup();
+  const double dt = settings_.time_step, half = 0.5 * dt;
+  Particles& P = particles_;
+  const std::size_t n = P.size();
+  const PeriodicBox box = settings_.box;
+  const bool parallel_team = parallel();
+  const bool built = lists_.built_for(n, walls_.size());
+  // Kick and drift, measuring how far each particle got from where the lists
+  // were built.
+  double largest_d2 = 0;
+#pragma omp parallel for schedule(static) if (parallel_team) reduction(max : largest_d2)
+  for (std::size_t i = 0; i < n; ++i) {
+    P.velocity[i] += (half * P.inverse_mass[i]) * P.force[i];
+    P.angular_velocity[i] += (half * P.inverse_inertia[i]) * P.torque[i];
+    P.position[i] += dt * P.velocity[i];
+    box.wrap(P.position[i]);
+    if (built) largest_d2 = std::max(largest_d2, box.minimum_image(P.position[i] - lists_.position_at_build(i)).squaredNorm());
+  }
+  for (Wall& w : walls_) w.advance(dt);
+  if (lists_outdated(std::sqrt(largest_d2))) rebuild_lists();
+  evaluate(dt, half);  // forces at the new positions, then the closing kick
+  time_ += dt;
+  ++steps_;
+}
+
+void Engine::run(long steps) {
+  for (long s = 0; s < steps; ++s) step();
+}
+
+void Engine::compute_forces(double interval) { evaluate(interval, 0.0); }
+
+void Engine::evaluate(double interval, double kick) {
+  if (!lists_.built_for(particles_.size(), walls_.size())) rebuild_lists();
+  // The law's family is resolved here, once per evaluation; the loops below
+  // are compiled for it (no dispatch per contact).
+  const bool parallel_team = parallel();
+  law_.visit([&](const auto& normal) {
+#pragma omp parallel if (parallel_team)
+    {
+      contact_forces(normal, interval);
+      sum_forces(kick);
+    }
+  });
+  for (Wall& w : walls_) w.force.setZero();
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    for (auto q = lists_.wall_begin(i); q < lists_.wall_end(i); ++q)
+      walls_[lists_.wall_of(q)].force -= wall_forces_[q].force;
+}
+
+// Called inside a parallel region: every contact into its own slot.
+template <class Normal>
+void Engine::contact_forces(const Normal& normal, double interval) {
+  const Particles& P = particles_;
+  const std::size_t n = P.size();
+  const PeriodicBox& box = settings_.box;
+  const double skin = settings_.skin;
+  const double mu = settings_.particle_friction;
+  const bool bonding = settings_.particle_bonding;
+
+#pragma omp for schedule(dynamic, 64) nowait
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x_i = P.position[i], v_i = P.velocity[i], w_i = P.angular_velocity[i];
+    const double R_i = P.radius[i], m_i = P.mass[i];
+    for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) {
+      const auto j = lists_.partner(k);
+      ContactHistory& history = lists_.pair_history(k);
+      const Vec3 d = box.minimum_image(x_i - P.position[j]);
+      const double R_j = P.radius[j];
+      const double reach = R_i + R_j;
+      const double r2 = d.squaredNorm();
+      if (r2 >= reach * reach && history.bond != BondState::intact) {
+        const double reach_with_skin = reach + skin;
+        release(history, r2 >= reach_with_skin * reach_with_skin);  // gap >= skin, without a square root
+        if (pair_touching_[k]) {  // written on the transition only: the sum below adds it unconditionally
+          pair_forces_[k] = PairForce{};
+          pair_touching_[k] = 0;
+        }
+        continue;
+      }
+      const double distance = std::sqrt(r2);
+      const double h = reach - distance;
+      const Vec3 n_ij = d / distance;
+      const double m_j = P.mass[j];
+      // ContactPair::particles, spelt out so that it inlines.
+      const ContactPair pair{R_i * R_j / reach, m_i * m_j / (m_i + m_j), mu, bonding};
+      const ContactKinematics kin = contact_kinematics(h, n_ij, v_i - P.velocity[j], R_i - 0.5 * h, w_i,
+                                                       R_j - 0.5 * h, P.angular_velocity[j], interval);
+      const ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
+      PairForce& out = pair_forces_[k];
+      pair_touching_[k] = 1;
+      out.force = r.normal_force * n_ij + r.tangential_force;
+      out.normal_cross_force = n_ij.cross(r.tangential_force);
+      out.half_approach = 0.5 * h;
+    }
+  }
+
+#pragma omp for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto q = lists_.wall_begin(i); q < lists_.wall_end(i); ++q) {
+      const Wall& wall = walls_[lists_.wall_of(q)];
+      ContactHistory& history = lists_.wall_history(q);
+      WallForce& out = wall_forces_[q];
+      const Wall::Proximity near = wall.proximity(P.position[i]);
+      const double R_i = P.radius[i];
+      const double h = R_i - near.distance;
+      if (h <= 0 && history.bond != BondState::intact) {
+        release(history, -h >= skin);
+        out = WallForce{};
+        continue;
+      }
+      const ContactPair pair{R_i, P.mass[i], wall.friction, wall.bonding};  // ContactPair::wall
+      const ContactKinematics kin = contact_kinematics(h, near.normal, P.velocity[i] - wall.velocity, near.distance,
+                                                       P.angular_velocity[i], 0.0, Vec3::Zero(), interval);
+      const ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
+      out.force = r.normal_force * near.normal + r.tangential_force;
+      out.torque = -near.distance * near.normal.cross(r.tangential_force);
+    }
+  }
+}
+
+// Called inside a parallel region, after contact_forces' barrier: each
+// particle sums its contacts in list order (deterministic, no atomics).
+void Engine::sum_forces(double kick) {
+  Particles& P = particles_;
+  const std::size_t n = P.size();
+  const Vec3 g = settings_.gravity;
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double R_i = P.radius[i];
+    Vec3 F = P.mass[i] * g;
+    Vec3 T = Vec3::Zero();
+    for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) {
+      const PairForce& c = pair_forces_[k];  // zero unless touching
+      F += c.force;
+      T -= (R_i - c.half_approach) * c.normal_cross_force;
+    }
+    for (auto s = lists_.second_begin(i); s < lists_.second_end(i); ++s) {
+      const PairForce& c = pair_forces_[lists_.second_entry(s)];
+      F -= c.force;
+      T -= (R_i - c.half_approach) * c.normal_cross_force;
+    }
+    for (auto q = lists_.wall_begin(i); q < lists_.wall_end(i); ++q) {
+      F += wall_forces_[q].force;
+      T += wall_forces_[q].torque;
+    }
+    P.force[i] = F;
+    P.torque[i] = T;
+    if (kick > 0) {
+      P.velocity[i] += (kick * P.inverse_mass[i]) * F;
+      P.angular_velocity[i] += (kick * P.inverse_inertia[i]) * T;
+    }
+  }
+}
+
+Vec3 Engine::pair_force(std::size_t i, std::size_t j) const {
+  const long k = lists_.find_pair(i, j);
+  if (k < 0 || static_cast<std::size_t>(k) >= pair_forces_.size() || !pair_touching_[k]) return Vec3::Zero();
+  return i < j ? pair_forces_[k].force : Vec3(-pair_forces_[k].force);
+}
+
+Vec3 Engine::wall_contact_force(std::size_t i, std::size_t wall) const {
+  const long q = lists_.find_wall(i, wall);
+  if (q < 0 || static_cast<std::size_t>(q) >= wall_forces_.size()) return Vec3::Zero();
+  return wall_forces_[q].force;
+}
+
+const ContactHistory* Engine::pair_history(std::size_t i, std::size_t j) const {
+  const long k = lists_.find_pair(i, j);
+  return k < 0 ? nullptr : &lists_.pair_history(static_cast<ContactLists::Index>(k));
+}
+
+const ContactHistory* Engine::wall_history(std::size_t i, std::size_t wall) const {
+  const long q = lists_.find_wall(i, wall);
+  return q < 0 ? nullptr : &lists_.wall_history(static_cast<ContactLists::Index>(q));
+}
+
+long Engine::touching_pairs() const {
+  long count = 0;
+  const Particles& P = particles_;
+  for (std::size_t i = 0; i < P.size(); ++i)
+    for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) {
+      const auto j = lists_.partner(k);
+      const double reach = P.radius[i] + P.radius[j];
+      if (settings_.box.minimum_image(P.position[i] - P.position[j]).squaredNorm() < reach * reach) ++count;
+    }
+  return count;
+}
+
+double Engine::tangential_spring_energy() const {
+  double e = 0;
+  const auto add = [&](const ContactHistory& h) {
+    if (h.tangential_stiffness > 0) e += 0.5 * h.tangential_force.squaredNorm() / h.tangential_stiffness;
+  };
+  for (std::size_t k = 0; k < lists_.pair_entries(); ++k) add(lists_.pair_history(static_cast<ContactLists::Index>(k)));
+  for (std::size_t q = 0; q < lists_.wall_entries(); ++q) add(lists_.wall_history(static_cast<ContactLists::Index>(q)));
+  return e;
+}
+
+std::size_t Engine::memory_bytes() const {
+  const Particles& P = particles_;
+  return bytes(P.position) + bytes(P.velocity) + bytes(P.angular_velocity) + bytes(P.force) + bytes(P.torque) +
+         bytes(P.radius) + bytes(P.mass) + bytes(P.inverse_mass) + bytes(P.inverse_inertia) + lists_.memory_bytes() +
+         bytes(pair_forces_) + bytes(pair_touching_) + bytes(wall_forces_);
+}
+
+}  // namespace greenbody::dem

@@ -1,0 +1,156 @@
+#pragma once
+// The DEM engine: granules, walls, Verlet lists with contact histories, and
+// one velocity-Verlet step with rotation (LIGGGHTS/LAMMPS nve/sphere):
+//
+//   v += dt/2 F/m,  omega += dt/2 T/I,  x += dt v          (kick, drift)
+//   walls move; the lists are rebuilt when something moved more than allowed
+//   F, T from every contact at the new positions and half-step velocities
+//   v += dt/2 F/m,  omega += dt/2 T/I                      (kick)
+//
+// The half-step velocities are exactly (x^{n+1} - x^n)/dt, so the tangential
+// increment v_t dt handed to the law is the relative tangential displacement of
+// the step (Verlet integration of the shear spring as in LAMMPS/LIGGGHTS).
+//
+// Contact kinematics (all contacts, particle-particle and particle-wall, go
+// through one function and ContactLaw::evaluate_with):
+//   body 1 = particle i, body 2 = particle j > i or the wall;
+//   n   = unit normal from body 2 to body 1 (x_i - x_j, minimum image);
+//   h   = R_i + R_j - |x_i - x_j|   (wall: R_i - d, d the centre-to-wall distance);
+//   l_i = R_i - h/2, l_j = R_j - h/2 (wall: l_i = d, l_j = 0): centre-to-contact-plane arms;
+//   v_c = (v_i + omega_i x (-l_i n)) - (v_j + omega_j x (l_j n))
+//       = v_rel - (l_i omega_i + l_j omega_j) x n,   v_rel = v_i - v_j (or - v_wall);
+//   dh/dt = -v_rel . n (> 0 closing);  v_t = v_c - (v_c . n) n;  du_t = v_t dt;
+//   force on 1: F = F_N n + F_T, on 2: -F;  torque on 1: -l_i n x F_T, on 2: -l_j n x F_T.
+//
+// Determinism: the force of every contact is computed in parallel into its
+// own slot of a contact array, and each particle then sums its contacts in the
+// fixed order of the lists (own row, transposed row, walls) with no atomics. A
+// run is therefore bitwise reproducible, and even the same for any number of
+// threads.
+//
+// An unbonded contact's history is forgotten (reset) once its gap exceeds the
+// skin: whether the pair is still a list candidate then depends on when the
+// lists were rebuilt, so this rule makes the result independent of rebuilds.
+// Bonded contacts stay in the lists until the law breaks the bond.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "dem/engine/contact_lists.h"
+#include "dem/engine/particles.h"
+#include "dem/engine/periodic_box.h"
+#include "dem/engine/time_step.h"
+#include "dem/engine/walls.h"
+#include "dem/law/contact_law.h"
+
+namespace greenbody::dem {
+
+struct EngineSettings {
+  double time_step = 0;            // dt [s]
+  double skin = 0;                 // Verlet skin [m]
+  Vec3 gravity = Vec3::Zero();     // [m/s^2]
+  PeriodicBox box;                 // periodic directions
+  double particle_friction = 0.5;  // Coulomb coefficient of particle-particle contacts
+  bool particle_bonding = true;    // may particle-particle contacts bond
+  double rayleigh_fraction_limit = 0.3;      // refuse dt > this x T_R
+  double stiffness_approach_over_radius = 0.1;  // h/R at which k_max is taken for the stable step
+  // Below this many particles the engine runs on one thread: a team's fork and
+  // barriers cost more than they save (results do not depend on it).
+  std::size_t parallel_threshold = 1000;
+  // Renumber the particles in cell order at setup, so that neighbours are
+  // near in memory (the force loop and the reduction then hit the cache).
+  // Particle indices change: original_index() maps them back.
+  bool sort_particles = false;
+};
+
+// What the force loop leaves for each pair contact: the force on body 1 and
+// n x F (torques are -l n x F with the arm l = R - h/2 of each body).
+struct PairForce {
+  Vec3 force = Vec3::Zero();
+  Vec3 normal_cross_force = Vec3::Zero();
+  double half_approach = 0;
+};
+// ... and for each wall contact: the force and torque on the particle.
+struct WallForce {
+  Vec3 force = Vec3::Zero();
+  Vec3 torque = Vec3::Zero();
+};
+
+class Engine {
+ public:
+  Engine(ContactLaw law, Particles particles, std::vector<Wall> walls, EngineSettings settings);
+
+  // Checks the time step (throws std::invalid_argument above the stable
+  // step), builds the lists and evaluates the forces of the initial state
+  // (without advancing any tangential spring). Called by the first step().
+  void setup();
+  void step();
+  void run(long steps);
+
+  // Rebuilds the lists now (the engine does so by itself when needed).
+  void rebuild_lists();
+  // Evaluates every contact for the current state, the relative motion over
+  // `interval` being the current velocities x interval (0: no motion, only h
+  // changes the histories), and sums forces and torques (+ gravity).
+  void compute_forces(double interval);
+
+  const Particles& particles() const { return particles_; }
+  // Direct access, e.g. to prescribe a motion in tests; call compute_forces after.
+  Particles& particles() { return particles_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  std::vector<Wall>& walls() { return walls_; }
+  const ContactLaw& law() const { return law_; }
+  const EngineSettings& settings() const { return settings_; }
+  const ContactLists& lists() const { return lists_; }
+  const TimeStepLimits& time_step_limits() const { return limits_; }
+
+  // The index particle i had in the Particles handed to the constructor.
+  std::size_t original_index(std::size_t i) const { return original_index_.empty() ? i : original_index_[i]; }
+
+  double time() const { return time_; }
+  long steps_done() const { return steps_; }
+  long rebuilds() const { return rebuilds_; }
+
+  // The contact force on i from j (i < j or i > j), zero if they do not touch
+  // or are not list candidates; the same for a wall contact.
+  Vec3 pair_force(std::size_t i, std::size_t j) const;
+  Vec3 wall_contact_force(std::size_t i, std::size_t wall) const;
+  const ContactHistory* pair_history(std::size_t i, std::size_t j) const;
+  const ContactHistory* wall_history(std::size_t i, std::size_t wall) const;
+
+  // Particle-particle contacts with h > 0 and their count per particle
+  // (coordination number Z = 2 contacts / N, walls not counted).
+  long touching_pairs() const;
+  // Elastic energy stored in the tangential springs, sum |F_s|^2 / (2 k_t) [J].
+  double tangential_spring_energy() const;
+  // Heap memory held by the engine (particles, lists, histories, contact arrays).
+  std::size_t memory_bytes() const;
+
+ private:
+  // The force evaluation; with kick > 0 the closing half kick v += kick F/m
+  // (and omega) is fused into the per-particle sum.
+  void evaluate(double interval, double kick);
+  template <class Normal>
+  void contact_forces(const Normal& normal, double interval);
+  void sum_forces(double kick);
+  bool lists_outdated(double largest_particle_displacement) const;
+  void sort_particles();
+  bool parallel() const { return particles_.size() >= settings_.parallel_threshold; }
+
+  ContactLaw law_;
+  Particles particles_;
+  std::vector<Wall> walls_;
+  EngineSettings settings_;
+  TimeStepLimits limits_;
+  ContactLists lists_;
+  std::vector<PairForce> pair_forces_;
+  std::vector<std::uint8_t> pair_touching_;  // 1: the entry carries a force this evaluation
+  std::vector<WallForce> wall_forces_;
+  std::vector<std::uint32_t> original_index_;  // empty: not renumbered
+  double time_ = 0;
+  long steps_ = 0;
+  long rebuilds_ = 0;
+  bool ready_ = false;
+};
+
+}  // namespace greenbody::dem

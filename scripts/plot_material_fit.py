@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""Plot a greenbody-calibrate material run: measured plate-test samples against
+the fitted FE curves, one panel per test, and the residuals in noise units.
+
+usage: plot_material_fit.py RUN_DIR [--out FIGURE.png]   (default RUN_DIR/material_fit.png)
+"""
+import argparse
+import csv
+import json
+import os
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run")
+    ap.add_argument("--out")
+    args = ap.parse_args()
+    out = args.out or os.path.join(args.run, "material_fit.png")
+    tests = {}
+    with open(os.path.join(args.run, "fit_curves.csv"), newline="") as f:
+        for r in csv.DictReader(l for l in f if not l.startswith("#")):
+            tests.setdefault(r["test_id"], []).append(r)
+    report = json.load(open(os.path.join(args.run, "fit_report.json")))
+    fig, axes = plt.subplots(2, len(tests), figsize=(5 * len(tests), 7), squeeze=False, sharex="col")
+    for col, (tid, rows) in enumerate(sorted(tests.items())):
+        d = float(rows[0]["granule_diameter_m"])
+        h = [float(r["approach_m"]) / d for r in rows]
+        F = [float(r["force_N"]) * 1e3 for r in rows]
+        M = [float(r["model_force_N"]) * 1e3 for r in rows]
+        z = [(float(r["model_force_N"]) - float(r["force_N"])) / float(r["noise_N"]) for r in rows]
+        load = [r["phase"] == "load" for r in rows]
+        ax = axes[0][col]
+        ax.plot([x for x, l in zip(h, load) if l], [y for y, l in zip(F, load) if l], "o", ms=3, color="tab:red",
+                label="test, loading")
+        ax.plot([x for x, l in zip(h, load) if not l], [y for y, l in zip(F, load) if not l], "o", ms=3,
+                color="tab:blue", label="test, unloading")
+        ax.plot(h, M, "k-", lw=1.2, label="fitted FE")
+        res = report["residuals"].get(tid, {})
+        ax.set_title(f"{tid}: d = {d * 1e6:.0f} µm, RMS {res.get('rms_over_F_max', float('nan')):.3g} F_max")
+        ax.set_ylabel("force F [mN]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        axes[1][col].plot(h, z, ".", color="k")
+        axes[1][col].axhline(0, color="k", lw=0.5)
+        axes[1][col].set_xlabel("plate approach h / d")
+        axes[1][col].set_ylabel("residual / noise σ")
+        axes[1][col].grid(alpha=0.3)
+    p = report["parameters"]
+    fig.suptitle("  ".join(f"{k} = {v['value']:.4g} ± {v['standard_error']:.2g}" for k, v in p.items()), fontsize=10)
+    fig.tight_layout()
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=os.path.dirname(os.path.abspath(out)))
+    os.close(fd)
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, out)
+    print(f"plot_material_fit: wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

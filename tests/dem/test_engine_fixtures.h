@@ -1,0 +1,40 @@
+#pragma once
+// Small systems shared by the engine tests (tests/dem/test_engine_*.cpp).
+#include <cmath>
+#include <random>
+
+#include "dem/engine/engine.h"
+#include "law_fixtures.h"
+
+namespace greenbody::dem::testing {
+
+inline constexpr double density = 6936.0;  // kg/m^3, bench/dem README (m = 3.632e-9 kg at R = 50 µm)
+
+// Random sequential addition of spheres of radius R or 3R (every fifth is
+// large: a size ratio of 3) in a box periodic in x and y, [0, L)^2 x [0, H],
+// no overlaps, random velocities of magnitude up to `speed`. Keep the volume
+// fraction well below the RSA jamming limit (~0.38).
+inline Particles random_gas(std::size_t count, double L, double H, double speed, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const PeriodicBox box = PeriodicBox::periodic_xy(L, L);
+  Particles p;
+  while (p.size() < count) {
+    const double r = (p.size() % 5 == 4) ? 3 * R : R;
+    const Vec3 x(L * u(rng), L * u(rng), r + (H - 2 * r) * u(rng));
+    bool free = true;
+    for (std::size_t j = 0; j < p.size() && free; ++j)
+      free = box.minimum_image(x - p.position[j]).norm() > r + p.radius[j] + 0.01 * R;
+    if (!free) continue;
+    const Vec3 v(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    p.add(x, r, density, speed * v);
+  }
+  return p;
+}
+
+// The Hertz elastic energy of a contact, (8/15) E* sqrt(R*) h^{5/2}.
+inline double hertz_energy(double E_star, double R_star, double h) {
+  return h > 0 ? 8.0 / 15.0 * E_star * std::sqrt(R_star) * std::pow(h, 2.5) : 0.0;
+}
+
+}  // namespace greenbody::dem::testing

@@ -1,0 +1,100 @@
+// System-level verification of the engine (issue 6): energy conservation of an
+// undamped elastic packing and bitwise reproducibility for a thread count.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "test_engine_fixtures.h"
+
+namespace greenbody::dem {
+namespace {
+using namespace testing;
+
+// Kinetic + rotational + elastic energy; the elastic part of each Hertz contact
+// (8/15) E* sqrt(R*) h^{5/2}, found by brute force over all pairs.
+double total_energy(const Engine& engine) {
+  const Particles& P = engine.particles();
+  const double E_star = engine.law().elastic().effective_modulus();
+  const PeriodicBox& box = engine.settings().box;
+  double e = P.translational_energy() + P.rotational_energy() + engine.tangential_spring_energy();
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    for (std::size_t j = i + 1; j < P.size(); ++j) {
+      const double h = P.radius[i] + P.radius[j] - box.minimum_image(P.position[i] - P.position[j]).norm();
+      e += hertz_energy(E_star, P.radius[i] * P.radius[j] / (P.radius[i] + P.radius[j]), h);
+    }
+    for (const Wall& w : engine.walls()) e += hertz_energy(E_star, P.radius[i], P.radius[i] - w.proximity(P.position[i]).distance);
+  }
+  return e;
+}
+
+// 50 granules (radii R and 3R) bouncing in a box periodic in x and y between a
+// floor and a ceiling, frictionless, undamped, no gravity: velocity Verlet is
+// symplectic, so the energy must not drift (only O(dt^2) fluctuations inside
+// contacts).
+TEST(EngineSystem, UndampedPackingConservesEnergy) {
+  const double L = 20 * R, H = 20 * R;
+  EngineSettings s;
+  s.time_step = 2e-8;  // ~ 1/100 of the shortest contact time at these speeds
+  s.skin = 0.2 * R;
+  s.box = PeriodicBox::periodic_xy(L, L);
+  s.particle_friction = 0;
+  std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.0),
+                          Wall::plane("ceiling", Vec3(0, 0, H), -Vec3::UnitZ(), 0.0)};
+  Engine engine(hertz_law(1.0), random_gas(50, L, H, 6.0, 3), std::move(walls), s);
+  engine.setup();
+  const double E0 = total_energy(engine);
+  double worst = 0;
+  long contacts_seen = 0;
+  for (int block = 0; block < 100; ++block) {
+    engine.run(1000);
+    worst = std::max(worst, std::abs(total_energy(engine) / E0 - 1));
+    contacts_seen += engine.touching_pairs();
+  }
+  const double drift = total_energy(engine) / E0 - 1;
+  std::printf("[ energy ] %ld steps, %ld rebuilds, contacts at samples %ld: drift %.3e, largest deviation %.3e\n",
+              engine.steps_done(), engine.rebuilds(), contacts_seen, drift, worst);
+  EXPECT_EQ(engine.steps_done(), 100000);
+  EXPECT_GT(contacts_seen, 0);
+  EXPECT_LT(std::abs(drift), 1e-3);
+  EXPECT_LT(worst, 1e-3);
+}
+
+// The same run twice gives bitwise the same state, with one thread and with
+// two; and (the reduction is in a fixed order) one thread equals two.
+TEST(EngineSystem, BitwiseReproducibleForAGivenThreadCount) {
+  const double L = 20 * R, H = 30 * R;
+  const auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    EngineSettings s;
+    s.time_step = 5e-8;
+    s.skin = 0.2 * R;
+    s.gravity = Vec3(0, 0, -9.81e4);
+    s.box = PeriodicBox::periodic_xy(L, L);
+    s.particle_friction = 0.58;
+    s.parallel_threshold = 0;  // use the team even for this small system
+    std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.3)};
+    Engine engine(elastic_plastic_law(), random_gas(80, L, H, 1.0, 5), std::move(walls), s);
+    engine.run(3000);
+    return engine.particles();
+  };
+  const int saved = omp_get_max_threads();
+  const Particles one_a = run(1), one_b = run(1), two_a = run(2), two_b = run(2);
+  omp_set_num_threads(saved);
+  const auto same = [](const Particles& a, const Particles& b) {
+    return a.position == b.position && a.velocity == b.velocity && a.angular_velocity == b.angular_velocity &&
+           a.force == b.force && a.torque == b.torque;
+  };
+  EXPECT_TRUE(same(one_a, one_b));
+  EXPECT_TRUE(same(two_a, two_b));
+  EXPECT_TRUE(same(one_a, two_a));
+  // ... and the run did something: contacts formed on the floor.
+  double largest_force = 0;
+  for (const Vec3& F : one_a.force) largest_force = std::max(largest_force, F.norm());
+  EXPECT_GT(largest_force, 0);
+}
+
+}  // namespace
+}  // namespace greenbody::dem
