@@ -5,10 +5,11 @@
 #include "common/cli.h"
 #include "dem/cli/bench_compact.h"
 #include "dem/cli/commands.h"
+#include "dem/stages/die_compaction.h"
 
 int main(int argc, char** argv) {
   using namespace greenbody;
-  CLI::App app{"greenbody DEM: contact law tester and tables (the DEM of compaction and crushing follows)",
+  CLI::App app{"greenbody DEM: contact law tester and tables, die compaction in stages (crushing follows)",
                "greenbody-dem"};
   app.require_subcommand(1);
 
@@ -30,8 +31,18 @@ int main(int argc, char** argv) {
                                                     "summary.json and prints particle-steps/s");
   cli::add_case_options(*bench, bench_options, bench_schema);
 
+  const config::Schema compact_schema = dem::die_compaction_schema();
+  cli::CaseOptions compact_options;
+  auto* compact = app.add_subcommand("compact", "Die compaction in stages (fill, compact, unload, eject); writes "
+                                                "compaction.csv, summary.json, effective_case.toml");
+  cli::add_case_options(*compact, compact_options, compact_schema);
+
   return cli::run_tool(app, argc, argv, [&] {
     const std::string command = cli::command_line(argc, argv);
+    if (compact->parsed()) {
+      const auto c = cli::load_case(compact_options, compact_schema);
+      return dem::run_compact(c, io::OutputDir(compact_options.out_dir), command);
+    }
     if (bench->parsed()) {
       const auto c = cli::load_case(bench_options, bench_schema);
       return dem::run_bench_compact(c, io::OutputDir(bench_options.out_dir), command);

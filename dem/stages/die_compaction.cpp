@@ -1,0 +1,583 @@
+#include "dem/stages/die_compaction.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "common/cli.h"
+#include "common/csv.h"
+#include "common/errors.h"
+#include "common/json.h"
+#include "dem/engine/engine.h"
+#include "dem/law/law_case.h"
+#include "dem/stages/die_fill.h"
+
+namespace greenbody::dem {
+
+using config::Range;
+
+namespace {
+// Table 1 of DESIGN.md (Olsson & Larsson 2015), Powder A.
+constexpr double powder_A_theoretical_density = 14450.0;  // kg/m^3
+constexpr double powder_A_bulk_relative_density = 3.554 / 14.45;
+constexpr const char* stage_names[] = {"fill", "compact", "unload", "eject"};
+}  // namespace
+
+config::Schema die_compaction_schema() {
+  config::Schema s("greenbody-dem compact");
+  add_law_schema(s);
+  s.table("powder", "The granules (DESIGN.md Table 1; defaults: Powder A, granules of 100 um diameter)")
+      .real("theoretical_density_kg_per_m3", powder_A_theoretical_density, "kg/m^3",
+            "rho_th, density of the fully dense material", Range::above(0))
+      .real("particle_relative_density", 0.48, "", "D_part, the granules' own relative density (granule density = "
+            "rho_th D_part)", Range{0.0, 1.0, true, false})
+      .string("size_distribution", "monodisperse", "granule radii: all equal, or log-normal",
+              {"monodisperse", "log_normal"})
+      .real("radius_m", 50e-6, "m", "granule radius R (median radius for log_normal)", Range::above(0))
+      .real("log_sigma", 0.2, "", "standard deviation of ln R (log_normal)", Range::above(0))
+      .real("max_size_ratio", 3.0, "", "R_max/R_min: log_normal radii are truncated to a factor sqrt of it "
+            "around the median", Range::above(1))
+      .real("friction", 0.58, "", "granule-granule Coulomb friction mu_part", Range::at_least(0));
+  s.table("die", "The cylindrical die (axis z) with a flat lower and upper punch")
+      .real("radius_m", 3.65e-4, "m", "die radius", Range::above(0))
+      .real("fill_height_m", 0.0, "m", "cavity height at fill; 0 = from fill.count and fill.relative_density",
+            Range::at_least(0))
+      .real("wall_friction", 0.3, "", "Coulomb friction of the die wall", Range::at_least(0))
+      .real("punch_friction", 0.3, "", "Coulomb friction of both punches", Range::at_least(0));
+  s.table("stages", "Which stages run, in the order fill, compact, unload, eject")
+      .string_list("run", {"fill", "compact", "unload", "eject"}, "the stages; a leading part of the sequence",
+                   {"fill", "compact", "unload", "eject"});
+  s.table("fill", "Random packing in the cavity, then settling under gravity")
+      .integer("count", 300, "number of granules N; 0 = as many as die.fill_height_m holds at the fill density",
+               Range::at_least(0))
+      .real("relative_density", powder_A_bulk_relative_density, "",
+            "fill density D_fill = rho_bulk/rho_th (Powder A 3.554/14.45; Powder B 3.382/14.64)",
+            Range{0.0, 1.0, true, false})
+      .integer("seed", 1, "seed of the random packing (and of log-normal radii)", Range::at_least(0))
+      .integer("settle_min_steps", 2000, "settle at least this many steps", Range::at_least(0))
+      .integer("settle_max_steps", 50000, "settle at most this many steps", Range::at_least(0))
+      .real("settle_kinetic_to_work", 1e-4, "", "settled when the kinetic energy is below this fraction of the "
+            "work gravity has done in the settling", Range::above(0));
+  s.table("compact", "The upper punch moves down at constant speed to a target")
+      .real("punch_speed_m_per_s", 0.2, "m/s", "upper punch speed", Range::above(0))
+      .real("target_relative_density", 0.5, "", "stop at this relative density", Range::above(0))
+      .real("target_pressure_Pa", 0.0, "Pa", "or at this upper punch pressure F/(pi R_die^2), if > 0 and "
+            "reached first", Range::at_least(0))
+      .integer("hold_min_steps", 2000, "then hold the punch at least this many steps", Range::at_least(0))
+      .integer("hold_max_steps", 20000, "and until at rest, at most this many steps", Range::at_least(0))
+      .real("rest_kinetic_to_work", 1e-6, "", "at rest: kinetic energy / work of the stage below this",
+            Range::above(0));
+  s.table("unload", "The upper punch retracts until it carries no force")
+      .real("punch_speed_m_per_s", 0.05, "m/s", "retraction speed", Range::above(0))
+      .real("free_force_fraction", 1e-3, "", "the punch is free once its force is below this fraction of the "
+            "force at the end of the hold", Range::at_least(0))
+      .integer("max_steps", 200000, "give up after this many steps", Range::at_least(1));
+  s.table("eject", "Die wall and upper punch removed: the compact relaxes on the lower punch")
+      .real("die_opening_speed_m_per_s", 0.05, "m/s", "the die wall opens radially at this speed until free",
+            Range::above(0))
+      .integer("steps", 20000, "relaxation steps (at least; the die opening may take more)", Range::at_least(0));
+  s.table("run", "Time stepping and quasi-static control")
+      .real("time_step_s", 0.0, "s", "dt; 0 = min(rayleigh_fraction T_R, half the oscillator bound)",
+            Range::at_least(0))
+      .real("rayleigh_fraction", 0.2, "", "dt/T_R when dt is chosen automatically", Range::above(0))
+      .real("stiffness_approach_over_radius", 0.3, "", "h/R at which the stable step takes the law's stiffness",
+            Range::above(0))
+      .real("mass_scaling", 1.0, "", "inertia multiplier (quasi-static runs may use > 1)", Range::above(0))
+      .real("local_damping", 0.7, "", "Cundall local damping coefficient alpha, 0 = none",
+            Range{0.0, 1.0, false, true})
+      .real("skin_over_radius", 0.2, "", "Verlet skin / R", Range::above(0))
+      .real("gravity_m_per_s2", 9.81, "m/s^2", "gravity along -z", Range::at_least(0))
+      .integer("threads", 1, "OpenMP threads (1: bitwise reproducible; results are the same for any count)",
+               Range::at_least(1))
+      .integer("record_every", 100, "a row of compaction.csv every this many steps", Range::at_least(1))
+      .integer("report_every", 0, "a progress line every this many steps; 0 = every 5000", Range::at_least(0));
+  return s;
+}
+
+namespace {
+
+enum WallIndex : std::size_t { lower_punch = 0, upper_punch = 1, die_wall = 2 };
+
+// Everything one stage driver needs; the stages below share it.
+class DieRun {
+ public:
+  DieRun(const config::Case& c, const io::OutputDir& out, bool print) : c_(c), out_(out), print_(print) {}
+
+  DieCompactionResult run(const std::string& command);
+
+ private:
+  void fill();
+  void compact();
+  void unload();
+  void eject();
+
+  // One engine step plus local damping and the bookkeeping of work.
+  void step();
+  void record(const char* stage, bool force = false);
+  void progress(const char* stage, long step, long expected_steps);
+  void start_stage() {
+    stage_work_ = 0;
+    stage_step_ = 0;
+  }
+
+  double relative_density_between_punches() const {
+    const auto& w = engine_->walls();
+    const double H = w[upper_punch].point.z() - w[lower_punch].point.z();
+    return particle_relative_density_ * solid_volume_ / (M_PI * die_radius_ * die_radius_ * H);
+  }
+  // Solid-volume-weighted means of the centres' height and squared distance
+  // from the axis: for a uniformly filled cylinder of height H and radius Rc
+  // they are H/2 and Rc^2/2, so they measure a compact's size robustly.
+  double mean_height() const {
+    const Particles& P = engine_->particles();
+    double sum = 0;
+    for (std::size_t i = 0; i < P.size(); ++i) sum += std::pow(P.radius[i], 3) * P.position[i].z();
+    return sum / cubed_radii_;
+  }
+  double mean_squared_axis_distance() const {
+    const Particles& P = engine_->particles();
+    double sum = 0;
+    for (std::size_t i = 0; i < P.size(); ++i)
+      sum += std::pow(P.radius[i], 3) * (P.position[i].x() * P.position[i].x() + P.position[i].y() * P.position[i].y());
+    return sum / cubed_radii_;
+  }
+  // D of the ejected compact: its height and radius from the statistics above.
+  double free_compact_density() const {
+    const double H = 2 * mean_height(), Rc = std::sqrt(2 * mean_squared_axis_distance());
+    return particle_relative_density_ * solid_volume_ / (M_PI * Rc * Rc * H);
+  }
+  // Granule-granule contacts holding an intact bond (what keeps a compact together).
+  long intact_bonds() const {
+    const ContactLists& L = engine_->lists();
+    long n = 0;
+    for (std::size_t e = 0; e < L.pair_entries(); ++e)
+      n += L.pair_history(static_cast<ContactLists::Index>(e)).bond == BondState::intact;
+    return n;
+  }
+  // Gap between the die wall and the outermost granule [m].
+  double radial_gap() const {
+    const Particles& P = engine_->particles();
+    double rim = 0;
+    for (std::size_t i = 0; i < P.size(); ++i)
+      rim = std::max(rim, std::hypot(P.position[i].x(), P.position[i].y()) + P.radius[i]);
+    return engine_->walls()[die_wall].radius - rim;
+  }
+  double upper_force() const { return engine_->walls()[upper_punch].force.z(); }
+  double lower_force() const { return -engine_->walls()[lower_punch].force.z(); }
+  double die_force() const { return -engine_->walls()[die_wall].force.z(); }
+  double kinetic_energy() const {
+    return engine_->particles().translational_energy() + engine_->particles().rotational_energy();
+  }
+  double kinetic_to_work() const {
+    return stage_work_ > 0 ? kinetic_energy() / stage_work_ : 0.0;
+  }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  const config::Case& c_;
+  const io::OutputDir& out_;
+  bool print_;
+  DieCompactionResult r_;
+  std::unique_ptr<Engine> engine_;
+  std::unique_ptr<io::CsvWriter> csv_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point stage_start_ = start_;
+  double die_radius_ = 0, particle_relative_density_ = 0, solid_volume_ = 0, mean_radius_ = 0, total_mass_ = 0;
+  double local_damping_ = 0, cubed_radii_ = 0;
+  bool ejected_ = false;
+  // Size statistics of the compact at the end of the punch travel (the
+  // reference of the spring-back after ejection).
+  double compact_mean_height_ = 0, compact_mean_squared_axis_distance_ = 0;
+  Vec3 gravity_ = Vec3::Zero();
+  double stage_work_ = 0;  // work of the punches and of gravity on the granules in this stage [J]
+  long stage_step_ = 0;
+  long record_every_ = 1, report_every_ = 0;
+};
+
+void DieRun::step() {
+  Engine& e = *engine_;
+  const double dt = e.settings().time_step;
+  e.step();
+  Particles& P = e.particles();
+  // Work done on the granules in this step: by each moving wall (minus the
+  // force on the wall times its velocity) and by gravity.
+  for (const Wall& w : e.walls()) stage_work_ -= dt * w.force.dot(w.velocity);
+  for (std::size_t i = 0; i < P.size(); ++i) stage_work_ += dt * P.mass[i] * gravity_.dot(P.velocity[i]);
+  if (local_damping_ > 0) {
+    // Cundall's local damping: a force -alpha |F_k| sign(v_k) per component,
+    // which removes energy from oscillation but not from steady motion under a
+    // steady load, applied as an impulse over the step that never reverses the
+    // velocity.
+    const auto damp = [&](double& v, double f, double inverse_inertia) {
+      const double dv = local_damping_ * std::abs(f) * inverse_inertia * dt;
+      v = std::abs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+    };
+    for (std::size_t i = 0; i < P.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        damp(P.velocity[i][k], P.force[i][k], P.inverse_mass[i]);
+        damp(P.angular_velocity[i][k], P.torque[i][k], P.inverse_inertia[i]);
+      }
+  }
+  ++stage_step_;
+}
+
+void DieRun::record(const char* stage, bool force) {
+  if (!force && stage_step_ % record_every_ != 0) return;
+  const auto& w = engine_->walls();
+  const double D = ejected_ ? free_compact_density() : relative_density_between_punches();
+  csv_->row({engine_->time(), -w[upper_punch].displacement.z(), D, upper_force(),
+             lower_force(), die_force(), kinetic_to_work(), stage});
+}
+
+void DieRun::progress(const char* stage, long step, long expected_steps) {
+  if (!print_ || report_every_ == 0 || step % report_every_ != 0) return;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count();
+  const double eta = step > 0 && expected_steps > step ? seconds * double(expected_steps - step) / double(step) : 0;
+  std::printf("%-8s step %9ld  D %.4f  F_upper %11.4e N  KE/W %9.2e  ETA %7.1f s\n", stage, step,
+              relative_density_between_punches(), upper_force(), kinetic_to_work(), eta);
+  std::fflush(stdout);
+}
+
+void DieRun::fill() {
+  const double R = c_.real("powder.radius_m");
+  SizeDistribution sizes;
+  sizes.kind = c_.string("powder.size_distribution") == "log_normal" ? SizeDistribution::Kind::log_normal
+                                                                     : SizeDistribution::Kind::monodisperse;
+  sizes.radius = R;
+  sizes.log_sigma = c_.real("powder.log_sigma");
+  sizes.max_size_ratio = c_.real("powder.max_size_ratio");
+  die_radius_ = c_.real("die.radius_m");
+  particle_relative_density_ = c_.real("powder.particle_relative_density");
+  const double D_fill = c_.real("fill.relative_density");
+  if (D_fill >= particle_relative_density_)
+    throw case_error(c_, "fill.relative_density", "must be below powder.particle_relative_density (a fill packs "
+                                                  "whole granules)");
+  r_.seed = static_cast<unsigned long>(c_.integer("fill.seed"));
+
+  // N from the fill height or the fill height from N: D_fill = D_part V_solid / (pi R_die^2 H).
+  long count = c_.integer("fill.count");
+  double H = c_.real("die.fill_height_m");
+  if ((count > 0) == (H > 0))
+    throw case_error(c_, "fill.count", "give exactly one of fill.count and die.fill_height_m (the other is 0)");
+  std::vector<double> radii;
+  if (count == 0) {
+    // Mean granule volume of the distribution, from a large sample of it.
+    const auto sample = draw_radii(sizes, 10000, r_.seed);
+    const double v_mean = solid_volume(sample) / 10000.0;
+    count = std::lround(D_fill / particle_relative_density_ * M_PI * die_radius_ * die_radius_ * H / v_mean);
+    if (count < 1) throw case_error(c_, "die.fill_height_m", "holds no granule at the fill density");
+  }
+  radii = draw_radii(sizes, static_cast<std::size_t>(count), r_.seed);
+  solid_volume_ = solid_volume(radii);
+  // The cavity height that gives exactly D_fill for these granules.
+  H = particle_relative_density_ * solid_volume_ / (D_fill * M_PI * die_radius_ * die_radius_);
+  const DieCavity cavity{die_radius_, 0.0, H};
+  RandomPacking packing;
+  try {
+    packing = pack_randomly(radii, cavity, r_.seed);
+  } catch (const std::runtime_error& e) {
+    throw case_error(c_, "fill.relative_density", e.what());
+  }
+  r_.fill_sweeps = packing.sweeps;
+  r_.fill_smallest_gap = packing.smallest_gap;
+  r_.particles = count;
+  r_.fill_density = particle_relative_density_ * solid_volume_ / cavity.volume();
+
+  // The engine: granule density rho_th D_part, times the mass scaling (inertia only).
+  const double density = c_.real("powder.theoretical_density_kg_per_m3") * particle_relative_density_ *
+                         c_.real("run.mass_scaling");
+  Particles particles;
+  for (std::size_t i = 0; i < radii.size(); ++i) particles.add(packing.centres[i], radii[i], density);
+  mean_radius_ = 0;
+  for (const double r : radii) mean_radius_ += r / double(radii.size());
+  cubed_radii_ = 0;
+  for (const double r : radii) cubed_radii_ += r * r * r;
+  total_mass_ = 0;
+  for (const double m : particles.mass) total_mass_ += m;
+
+  const double mu_punch = c_.real("die.punch_friction");
+  std::vector<Wall> walls{Wall::plane("lower_punch", Vec3::Zero(), Vec3::UnitZ(), mu_punch),
+                          Wall::plane("upper_punch", Vec3(0, 0, H), -Vec3::UnitZ(), mu_punch),
+                          Wall::die("die", Vec3::Zero(), die_radius_, c_.real("die.wall_friction"))};
+  const ContactLaw law = make_contact_law(c_);
+  EngineSettings s;
+  s.skin = c_.real("run.skin_over_radius") * R;
+  // Mass scaling must not make the powder heavier: gravity is divided by it,
+  // so the weight the punches carry is the physical one.
+  gravity_ = Vec3(0, 0, -c_.real("run.gravity_m_per_s2") / c_.real("run.mass_scaling"));
+  s.gravity = gravity_;
+  s.particle_friction = c_.real("powder.friction");
+  s.particle_bonding = true;
+  s.stiffness_approach_over_radius = c_.real("run.stiffness_approach_over_radius");
+  const TimeStepLimits limits = time_step_limits(law, particles, s.stiffness_approach_over_radius);
+  const double fraction = c_.real("run.rayleigh_fraction");
+  s.rayleigh_fraction_limit = std::max(0.3, fraction);
+  s.time_step = c_.real("run.time_step_s") > 0
+                    ? c_.real("run.time_step_s")
+                    : std::min(fraction * limits.rayleigh_time, 0.5 * limits.oscillator_limit);
+  r_.time_step = s.time_step;
+  local_damping_ = c_.real("run.local_damping");
+  engine_ = std::make_unique<Engine>(law, std::move(particles), std::move(walls), s);
+  try {
+    engine_->setup();
+  } catch (const std::invalid_argument& e) {
+    throw case_error(c_, "run.time_step_s", e.what());
+  }
+  r_.weight = total_mass_ * gravity_.norm();
+
+  // Settle under gravity with the upper punch at the fill height (the cavity
+  // is struck off level with the die top, as in a die fill).
+  start_stage();
+  stage_start_ = std::chrono::steady_clock::now();
+  const long min_steps = c_.integer("fill.settle_min_steps"), max_steps = c_.integer("fill.settle_max_steps");
+  const double settled = c_.real("fill.settle_kinetic_to_work");
+  record("fill", true);
+  while (stage_step_ < max_steps) {
+    step();
+    record("fill");
+    progress("fill", stage_step_, max_steps);
+    if (stage_step_ >= min_steps && kinetic_to_work() < settled) break;
+  }
+  record("fill", true);
+  const Particles& P = engine_->particles();
+  double overlap = 0;
+  for (std::size_t i = 0; i < P.size(); ++i)
+    for (std::size_t j = i + 1; j < P.size(); ++j)
+      overlap = std::max(overlap, (P.radius[i] + P.radius[j] - (P.position[i] - P.position[j]).norm()) /
+                                      std::min(P.radius[i], P.radius[j]));
+  r_.settled_largest_overlap_over_radius = std::max(0.0, overlap);
+  // The bed's height as twice the solid-volume-weighted mean height of the
+  // centres (exact for a uniformly filled column, and unlike the highest
+  // granule not set by one loose granule on top).
+  r_.settled_bed_density =
+      particle_relative_density_ * solid_volume_ / (M_PI * die_radius_ * die_radius_ * 2 * mean_height());
+  r_.settle_kinetic_to_work = kinetic_to_work();
+  r_.settle_steps = stage_step_;
+  if (print_)
+    std::printf("fill: N = %ld, seed %lu, D_fill %.4f (packed in %d sweeps, smallest gap %.3g m), settled in %ld "
+                "steps (KE/W = %.2e): bed D %.4f, largest overlap h/R %.2e\n",
+                r_.particles, r_.seed, r_.fill_density, r_.fill_sweeps, r_.fill_smallest_gap, stage_step_,
+                r_.settle_kinetic_to_work, r_.settled_bed_density, r_.settled_largest_overlap_over_radius);
+}
+
+void DieRun::compact() {
+  Wall& punch = engine_->walls()[upper_punch];
+  const double v = c_.real("compact.punch_speed_m_per_s");
+  const double D_target = c_.real("compact.target_relative_density");
+  const double P_target = c_.real("compact.target_pressure_Pa");
+  const double area = M_PI * die_radius_ * die_radius_;
+  if (D_target <= relative_density_between_punches())
+    throw case_error(c_, "compact.target_relative_density", "is not above the fill density");
+  const double H0 = punch.point.z();
+  const double H_target = particle_relative_density_ * solid_volume_ / (D_target * area);
+  const long expected = std::lround((H0 - H_target) / (v * engine_->settings().time_step));
+  start_stage();
+  stage_start_ = std::chrono::steady_clock::now();
+  punch.velocity = Vec3(0, 0, -v);
+  while (true) {
+    step();
+    record("compact");
+    progress("compact", stage_step_, expected);
+    const double pressure = upper_force() / area, D = relative_density_between_punches();
+    r_.max_punch_pressure = std::max(r_.max_punch_pressure, pressure);
+    // KE/W over the second half of the punch travel, where the punch works on
+    // the powder (early on, W is small and the ratio says little).
+    if (2 * (H0 - punch.point.z()) > H0 - H_target)
+      r_.max_kinetic_to_work = std::max(r_.max_kinetic_to_work, kinetic_to_work());
+    if (stage_step_ % 10 == 0) {
+      r_.curve_density.push_back(D);
+      r_.curve_pressure.push_back(pressure);
+    }
+    if (D >= D_target || (P_target > 0 && pressure >= P_target)) break;
+    if (stage_step_ > 100 * expected + 1000)
+      throw case_error(c_, "compact.target_relative_density", "not reached (the punch went past its expected travel)");
+  }
+  punch.velocity.setZero();
+  r_.compact_density = relative_density_between_punches();
+  r_.compact_height = punch.point.z() - engine_->walls()[lower_punch].point.z();
+  r_.compact_kinetic_to_work = kinetic_to_work();
+  record("compact", true);
+  // Hold until at rest, so the forces on the walls balance the weight.
+  const long hold_min = c_.integer("compact.hold_min_steps"), hold_max = c_.integer("compact.hold_max_steps");
+  const double rest = c_.real("compact.rest_kinetic_to_work");
+  for (long k = 0; k < std::max(hold_min, hold_max); ++k) {
+    step();
+    record("compact");
+    if (k + 1 >= hold_min && kinetic_to_work() < rest) break;
+  }
+  r_.hold_steps = stage_step_;
+  r_.compact_intact_bonds = intact_bonds();
+  record("compact", true);
+  r_.rest_upper_force = upper_force();
+  r_.rest_lower_force = lower_force();
+  r_.rest_die_force = die_force();
+  compact_mean_height_ = mean_height();
+  compact_mean_squared_axis_distance_ = mean_squared_axis_distance();
+  if (print_)
+    std::printf("compact: D %.4f at punch gap %.6g m, max pressure %.6g Pa, max KE/W %.3g; at rest F_upper %.6g N, "
+                "F_lower %.6g N, F_die %.6g N, weight %.3g N\n",
+                r_.compact_density, r_.compact_height, r_.max_punch_pressure, r_.max_kinetic_to_work,
+                r_.rest_upper_force, r_.rest_lower_force, r_.rest_die_force, r_.weight);
+}
+
+void DieRun::unload() {
+  Wall& punch = engine_->walls()[upper_punch];
+  const long max_steps = c_.integer("unload.max_steps");
+  start_stage();
+  stage_start_ = std::chrono::steady_clock::now();
+  punch.velocity = Vec3(0, 0, c_.real("unload.punch_speed_m_per_s"));
+  // Retract until the compact no longer pushes on the punch (walls do not
+  // bond): until the force is below a small fraction of the force at rest
+  // (the last contacts let go slowly as the damped compact follows).
+  const double free_force = c_.real("unload.free_force_fraction") * std::max(upper_force(), 0.0);
+  while (upper_force() > free_force) {
+    if (stage_step_ >= max_steps) throw case_error(c_, "unload.max_steps", "reached before the punch force fell to 0");
+    step();
+    record("unload");
+    progress("unload", stage_step_, max_steps);
+  }
+  punch.velocity.setZero();
+  record("unload", true);
+  const double H = punch.point.z() - engine_->walls()[lower_punch].point.z();
+  r_.unload_density = relative_density_between_punches();
+  r_.spring_back_unload = (H - r_.compact_height) / r_.compact_height;
+  r_.unload_intact_bonds = intact_bonds();
+  if (print_)
+    std::printf("unload: free at punch gap %.6g m after %ld steps: spring-back %.4f %%, D %.4f\n", H, stage_step_,
+                100 * r_.spring_back_unload, r_.unload_density);
+}
+
+void DieRun::eject() {
+  // The upper punch is taken away; the die wall is then opened radially at a
+  // steady speed until it no longer touches the compact, and removed. Opening
+  // it at once would release the radial stress of the compact (tens of MPa
+  // against bonds of about 1 MPa) as a shock that blows the compact apart, which
+  // a die ejection (the compact pushed out gradually) does not do.
+  auto& walls = engine_->walls();
+  walls[upper_punch].point.z() += 1e3 * die_radius_;
+  ejected_ = true;
+  start_stage();
+  stage_start_ = std::chrono::steady_clock::now();
+  const double opening_speed = c_.real("eject.die_opening_speed_m_per_s");
+  const double dt = engine_->settings().time_step;
+  const long steps = c_.integer("eject.steps");
+  const double skin = engine_->settings().skin;
+  bool die_open = false;
+  for (long k = 0; k < steps || !die_open; ++k) {
+    if (!die_open) {
+      walls[die_wall].radius += opening_speed * dt;
+      // Open when nothing can touch it any more (a gap wider than the skin).
+      if (walls[die_wall].radius > die_radius_ + skin && std::abs(die_force()) == 0 && radial_gap() > skin) {
+        walls[die_wall].radius *= 1e3;
+        die_open = true;
+        r_.eject_opening_steps = stage_step_;
+      }
+    }
+    step();
+    record("eject");
+    progress("eject", stage_step_, steps);
+    if (k > 100 * steps + 1000000) throw case_error(c_, "eject.die_opening_speed_m_per_s", "the die never came free");
+  }
+  record("eject", true);
+  // Spring-back from the size statistics of the granules' centres, against
+  // the same statistics in the die at the end of the hold (so the layering
+  // at the walls cancels).
+  const double top = r_.compact_height * mean_height() / compact_mean_height_;
+  const double rim = die_radius_ * std::sqrt(mean_squared_axis_distance() / compact_mean_squared_axis_distance_);
+  r_.spring_back_axial = top / r_.compact_height - 1;
+  r_.spring_back_radial = rim / die_radius_ - 1;
+  r_.eject_density = particle_relative_density_ * solid_volume_ / (M_PI * rim * rim * top);
+  r_.eject_intact_bonds = intact_bonds();
+  if (print_)
+    std::printf("eject: height %.6g m, radius %.6g m: axial spring-back %.4f %%, radial %.4f %%, D %.4f\n", top, rim,
+                100 * r_.spring_back_axial, 100 * r_.spring_back_radial, r_.eject_density);
+}
+
+DieCompactionResult DieRun::run(const std::string& command) {
+  const auto& stages = c_.string_list("stages.run");
+  for (std::size_t k = 0; k < stages.size(); ++k)
+    if (stages[k] != stage_names[k])
+      throw case_error(c_, "stages.run", "must be a leading part of [\"fill\", \"compact\", \"unload\", \"eject\"] "
+                                         "(each stage starts from the previous one)");
+  if (stages.empty()) throw case_error(c_, "stages.run", "is empty");
+  omp_set_num_threads(static_cast<int>(c_.integer("run.threads")));
+  record_every_ = c_.integer("run.record_every");
+  report_every_ = c_.integer("run.report_every");
+  if (report_every_ == 0) report_every_ = 5000;
+  out_.write_effective_case(c_, command);
+  csv_ = std::make_unique<io::CsvWriter>(
+      out_.path_of("compaction.csv"),
+      std::vector<std::string>{"time_s", "punch_displacement_m", "relative_density", "upper_punch_force_N",
+                               "lower_punch_force_N", "die_wall_force_N", "kinetic_to_work", "stage"});
+  csv_->comment("greenbody-dem compact, law.family = " + c_.string("law.family") +
+                "; punch_displacement_m: upper punch travel, down > 0; punch forces compressive > 0; "
+                "die_wall_force_N: friction the die carries, > 0 holding the powder up; kinetic_to_work: kinetic "
+                "energy / work of the punches and gravity in the stage");
+  fill();
+  if (stages.size() > 1) compact();
+  if (stages.size() > 2) unload();
+  if (stages.size() > 3) eject();
+  csv_->commit();
+  r_.wall_time = elapsed();
+
+  io::JsonObject summary;
+  summary.add("tool", cli::version_string("greenbody-dem compact"))
+      .add("law_family", engine_->law().family())
+      .add("seed", static_cast<long>(r_.seed))
+      .add("particles", r_.particles)
+      .add("time_step_s", r_.time_step)
+      .add("steps", engine_->steps_done())
+      .add("fill_relative_density", r_.fill_density)
+      .add("settled_bed_relative_density", r_.settled_bed_density)
+      .add("fill_smallest_gap_m", r_.fill_smallest_gap)
+      .add("settled_largest_overlap_over_radius", r_.settled_largest_overlap_over_radius)
+      .add("settle_steps", r_.settle_steps)
+      .add("settle_kinetic_to_work", r_.settle_kinetic_to_work)
+      .add("fill_packing_sweeps", static_cast<long>(r_.fill_sweeps));
+  if (stages.size() > 1)
+    summary.add("compact_relative_density", r_.compact_density)
+        .add("compact_height_m", r_.compact_height)
+        .add("max_punch_pressure_Pa", r_.max_punch_pressure)
+        .add("max_kinetic_to_work", r_.max_kinetic_to_work)
+        .add("kinetic_to_work_at_target", r_.compact_kinetic_to_work)
+        .add("rest_upper_punch_force_N", r_.rest_upper_force)
+        .add("rest_lower_punch_force_N", r_.rest_lower_force)
+        .add("rest_die_wall_force_N", r_.rest_die_force)
+        .add("weight_N", r_.weight)
+        .add("compact_steps_with_hold", r_.hold_steps)
+        .add("compact_intact_bonds", r_.compact_intact_bonds);
+  if (stages.size() > 2)
+    summary.add("unload_relative_density", r_.unload_density).add("spring_back_unload", r_.spring_back_unload)
+        .add("unload_intact_bonds", r_.unload_intact_bonds);
+  if (stages.size() > 3)
+    summary.add("eject_relative_density", r_.eject_density)
+        .add("spring_back_axial", r_.spring_back_axial)
+        .add("spring_back_radial", r_.spring_back_radial)
+        .add("eject_die_opening_steps", r_.eject_opening_steps)
+        .add("eject_intact_bonds", r_.eject_intact_bonds);
+  summary.add("case_sha256", c_.sha256()).add("wall_time_s", r_.wall_time);
+  out_.write("summary.json", summary.str());
+  return r_;
+}
+
+}  // namespace
+
+DieCompactionResult run_die_compaction(const config::Case& c, const io::OutputDir& out, const std::string& command,
+                                       bool print_progress) {
+  DieRun run(c, out, print_progress);
+  return run.run(command);
+}
+
+int run_compact(const config::Case& c, const io::OutputDir& out, const std::string& command) {
+  run_die_compaction(c, out, command, true);
+  std::printf("compact: wrote %s, %s, %s\n", out.path_of("compaction.csv").c_str(),
+              out.path_of("summary.json").c_str(), out.path_of(io::effective_case_file).c_str());
+  return 0;
+}
+
+}  // namespace greenbody::dem

@@ -1,0 +1,205 @@
+// The stages of a die compaction (issue 6, points 3 and 5): fill, compact,
+// unload, eject, on a few hundred granules of Powder A.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "common/atomic_file.h"
+#include "common/case_file.h"
+#include "dem/stages/die_compaction.h"
+#include "dem/stages/die_fill.h"
+
+namespace greenbody::dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 200 granules of R = 50 um in a die of radius 320 um: a fill height about
+// one die diameter at Powder A's bulk density.
+config::Case small_case(std::vector<std::string> overrides) {
+  overrides.insert(overrides.begin(), {"fill.count=200", "die.radius_m=3.2e-4", "fill.settle_max_steps=20000",
+                                       "compact.hold_max_steps=5000", "eject.steps=2000", "run.report_every=0"});
+  return config::from_string(die_compaction_schema(), "", "test case", overrides);
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("greenbody_test_stages_" + name + "_" +
+                                                    std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The smallest surface gap over all pairs and the cavity walls, by brute force.
+double smallest_gap(const RandomPacking& p, const DieCavity& cavity) {
+  double gap = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.centres.size(); ++i) {
+    const Vec3& x = p.centres[i];
+    gap = std::min({gap, cavity.radius - std::hypot(x.x(), x.y()) - p.radii[i], x.z() - p.radii[i] - cavity.bottom,
+                    cavity.top - x.z() - p.radii[i]});
+    for (std::size_t j = i + 1; j < p.centres.size(); ++j)
+      gap = std::min(gap, (x - p.centres[j]).norm() - p.radii[i] - p.radii[j]);
+  }
+  return gap;
+}
+
+TEST(StagesFill, RandomPackingHasNoOverlapsAtTheBulkDensity) {
+  // Monodisperse and log-normal (size ratio up to 3), both at the volume
+  // fraction of Powder A's bulk density, D_bulk/D_part = 0.246/0.48.
+  for (const auto kind : {SizeDistribution::Kind::monodisperse, SizeDistribution::Kind::log_normal}) {
+    SizeDistribution sizes;
+    sizes.kind = kind;
+    sizes.log_sigma = 0.3;
+    const auto radii = draw_radii(sizes, 400, 7);
+    const double fraction = (3.554 / 14.45) / 0.48;
+    const double R_die = 8 * sizes.radius;
+    const DieCavity cavity{R_die, 0.0, solid_volume(radii) / (fraction * M_PI * R_die * R_die)};
+    const RandomPacking p = pack_randomly(radii, cavity, 7);
+    const double gap = smallest_gap(p, cavity);
+    std::printf("[ fill ] %s: %zu granules, R_max/R_min %.3f, volume fraction %.4f, %d sweeps, smallest gap %.3g m\n",
+                kind == SizeDistribution::Kind::monodisperse ? "monodisperse" : "log-normal", radii.size(),
+                *std::max_element(radii.begin(), radii.end()) / *std::min_element(radii.begin(), radii.end()),
+                solid_volume(radii) / cavity.volume(), p.sweeps, gap);
+    EXPECT_GE(gap, 0.0);
+    EXPECT_DOUBLE_EQ(gap, p.smallest_gap);
+    EXPECT_LE(*std::max_element(radii.begin(), radii.end()) / *std::min_element(radii.begin(), radii.end()), 3.0);
+    EXPECT_NEAR(solid_volume(radii) / cavity.volume(), fraction, 1e-12);
+  }
+}
+
+TEST(StagesFill, FillGivesTheRequestedDensityWithoutOverlaps) {
+  const auto dir = fresh_dir("fill");
+  const io::OutputDir out(dir);
+  const auto r = run_die_compaction(small_case({"stages.run=[\"fill\"]"}), out, "test", false);
+  const double target = 3.554 / 14.45;
+  std::printf("[ fill ] N %ld: cavity D %.5f, settled bed D %.5f (target %.5f), smallest gap %.3g m, largest "
+              "overlap after settling h/R %.3g, %ld settling steps\n",
+              r.particles, r.fill_density, r.settled_bed_density, target, r.fill_smallest_gap,
+              r.settled_largest_overlap_over_radius, r.settle_steps);
+  EXPECT_EQ(r.particles, 200);
+  EXPECT_GE(r.fill_smallest_gap, 0.0);
+  EXPECT_NEAR(r.fill_density / target, 1.0, 1e-9);
+  EXPECT_NEAR(r.settled_bed_density / target, 1.0, 0.02);
+  // Settling under gravity makes contacts: their overlaps are those of the
+  // weight of a few granules, far below 0.1 % of R.
+  EXPECT_LT(r.settled_largest_overlap_over_radius, 1e-3);
+  EXPECT_TRUE(fs::exists(dir / "compaction.csv"));
+  EXPECT_TRUE(fs::exists(dir / "effective_case.toml"));
+  fs::remove_all(dir);
+}
+
+// At rest after compaction the punches and the die carry the powder:
+// F_upper + W = F_lower + F_die (W the weight), within 1 % of F_upper.
+TEST(StagesCompact, DieAndPunchForcesBalanceAtRest) {
+  for (const double die_friction : {0.0, 0.3}) {
+    const auto dir = fresh_dir("balance");
+    const io::OutputDir out(dir);
+    const auto r = run_die_compaction(small_case({"stages.run=[\"fill\", \"compact\"]",
+                                                  "compact.target_relative_density=0.45",
+                                                  "die.wall_friction=" + std::to_string(die_friction)}),
+                                      out, "test", false);
+    const double residual = r.rest_upper_force + r.weight - r.rest_lower_force - r.rest_die_force;
+    std::printf("[ balance ] die friction %.2f: D %.4f, F_upper %.6g N, F_lower %.6g N, F_die %.6g N, W %.3g N: "
+                "residual / F_upper %.3e\n",
+                die_friction, r.compact_density, r.rest_upper_force, r.rest_lower_force, r.rest_die_force, r.weight,
+                residual / r.rest_upper_force);
+    EXPECT_GT(r.rest_upper_force, 0.1);
+    EXPECT_LT(std::abs(residual), 0.01 * r.rest_upper_force);
+    if (die_friction == 0) {
+      EXPECT_EQ(r.rest_die_force, 0.0);
+      EXPECT_LT(std::abs(r.rest_upper_force - r.rest_lower_force), 0.01 * r.rest_upper_force);
+    } else {
+      EXPECT_GT(r.rest_die_force, 0.0);  // friction holds part of the load
+    }
+    fs::remove_all(dir);
+  }
+}
+
+// Upper punch pressure at the relative density D on the way down (linear
+// interpolation of the recorded curve).
+double pressure_at(const DieCompactionResult& r, double D) {
+  for (std::size_t k = 1; k < r.curve_density.size(); ++k)
+    if (r.curve_density[k] >= D) {
+      const double t = (D - r.curve_density[k - 1]) / (r.curve_density[k] - r.curve_density[k - 1]);
+      return r.curve_pressure[k - 1] + t * (r.curve_pressure[k] - r.curve_pressure[k - 1]);
+    }
+  return r.curve_pressure.back();
+}
+
+// Quasi-static: halving the punch speed changes the pressure at the target
+// density by less than 3 %.
+TEST(StagesCompact, PressureCurveInsensitiveToPunchSpeed) {
+  const double D = 0.45;
+  double pressure[2] = {0, 0}, ke_to_work[2] = {0, 0};
+  const double speeds[2] = {0.2, 0.1};
+  for (int k = 0; k < 2; ++k) {
+    const auto dir = fresh_dir("speed");
+    const io::OutputDir out(dir);
+    const auto r = run_die_compaction(
+        small_case({"stages.run=[\"fill\", \"compact\"]", "compact.target_relative_density=0.455",
+                    "compact.hold_min_steps=0", "compact.hold_max_steps=0",
+                    "compact.punch_speed_m_per_s=" + std::to_string(speeds[k])}),
+        out, "test", false);
+    pressure[k] = pressure_at(r, D);
+    ke_to_work[k] = r.max_kinetic_to_work;
+    fs::remove_all(dir);
+  }
+  const double change = pressure[1] / pressure[0] - 1;
+  std::printf("[ speed ] pressure at D = %.2f: %.6g Pa at %.2f m/s, %.6g Pa at %.2f m/s: change %.3f %% "
+              "(max KE/W %.2e, %.2e)\n",
+              D, pressure[0], speeds[0], pressure[1], speeds[1], 100 * change, ke_to_work[0], ke_to_work[1]);
+  EXPECT_GT(pressure[0], 1e5);
+  EXPECT_LT(std::abs(change), 0.03);
+  EXPECT_LT(ke_to_work[0], 1e-3);
+}
+
+// Same seed, one thread: bitwise the same compaction.csv and summary.json
+// (but for the wall time), through all four stages.
+TEST(StagesCompact, SameSeedGivesBitwiseTheSameRun) {
+  const auto strip_wall_time = [](std::string s) {
+    const auto at = s.find("\"wall_time_s\"");
+    return at == std::string::npos ? s : s.substr(0, at);
+  };
+  std::string csv[2], summary[2];
+  for (int k = 0; k < 2; ++k) {
+    const auto dir = fresh_dir("determinism" + std::to_string(k));
+    const io::OutputDir out(dir);
+    run_die_compaction(small_case({"fill.count=120", "die.radius_m=2.7e-4", "fill.settle_max_steps=3000",
+                                   "compact.target_relative_density=0.4", "compact.punch_speed_m_per_s=0.4",
+                                   "unload.punch_speed_m_per_s=0.2", "run.threads=1", "fill.seed=42"}),
+                       out, "test", false);
+    csv[k] = slurp(dir / "compaction.csv");
+    summary[k] = slurp(dir / "summary.json");
+    fs::remove_all(dir);
+  }
+  EXPECT_GT(csv[0].size(), 1000u);
+  EXPECT_NE(summary[0].find("\"seed\": 42"), std::string::npos) << summary[0];
+  EXPECT_EQ(csv[0], csv[1]);
+  EXPECT_EQ(strip_wall_time(summary[0]), strip_wall_time(summary[1]));
+}
+
+TEST(StagesCompact, StagesMustBeALeadingPartOfTheSequence) {
+  const auto dir = fresh_dir("order");
+  const io::OutputDir out(dir);
+  EXPECT_THROW(run_die_compaction(small_case({"stages.run=[\"fill\", \"unload\"]"}), out, "test", false),
+               std::exception);
+  EXPECT_THROW(run_die_compaction(small_case({"die.fill_height_m=1e-3"}), out, "test", false), std::exception);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace greenbody::dem
