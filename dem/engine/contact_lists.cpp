@@ -43,8 +43,11 @@ void ContactLists::build(const Particles& particles, const std::vector<Wall>& wa
   for (std::size_t w = 0; w < walls.size(); ++w) wall_point_at_build_[w] = walls[w].point;
 }
 
-void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box, double skin, bool parallel) {
+void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_setting, double skin, bool parallel) {
   const std::size_t n = P.size();
+  // By value: the candidate loop below stores into its buffers, and through a
+  // reference the box would be re-read after every store.
+  const PeriodicBox box = box_setting;
   const double cutoff = 2.0 * P.largest_radius() + skin;
 
   // The grid: cells at least one cutoff wide. Periodic directions span [0, L);
@@ -104,6 +107,11 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box, doubl
   std::vector<ContactHistory> new_history;
   std::vector<std::vector<Index>> found(static_cast<std::size_t>(omp_get_max_threads()));
 
+  // Raw arrays: the pushes below could otherwise alias the vectors' bookkeeping.
+  const Vec3* const position = P.position.data();
+  const double* const radius = P.radius.data();
+  const Index* const start = cell_start_.data();
+  const Index* const members = cell_members_.data();
 #pragma omp parallel if (parallel)
   {
     std::vector<Index>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
@@ -113,28 +121,28 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box, doubl
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t first = mine.size();
-      const Vec3& xi = P.position[i];
-      const double Ri = P.radius[i];
+      const Vec3 xi = position[i];
+      const double Ri = radius[i];
       const long c = cell_of_[i];
       const long cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
       for (long dz = -1; dz <= 1; ++dz) {
         long z = cz + dz;
-        if (box.periodic[2]) z = (z + cells[2]) % cells[2];
+        if (box.periodic[2]) z = z < 0 ? z + cells[2] : (z >= cells[2] ? z - cells[2] : z);  // |dz| <= 1
         else if (z < 0 || z >= cells[2]) continue;
         for (long dy = -1; dy <= 1; ++dy) {
           long y = cy + dy;
-          if (box.periodic[1]) y = (y + cells[1]) % cells[1];
+          if (box.periodic[1]) y = y < 0 ? y + cells[1] : (y >= cells[1] ? y - cells[1] : y);
           else if (y < 0 || y >= cells[1]) continue;
           for (long dx = -1; dx <= 1; ++dx) {
             long x = cx + dx;
-            if (box.periodic[0]) x = (x + cells[0]) % cells[0];
+            if (box.periodic[0]) x = x < 0 ? x + cells[0] : (x >= cells[0] ? x - cells[0] : x);
             else if (x < 0 || x >= cells[0]) continue;
             const long cell = x + cells[0] * (y + cells[1] * z);
-            for (Index m = cell_start_[cell]; m < cell_start_[cell + 1]; ++m) {
-              const Index j = cell_members_[m];
+            for (Index m = start[cell], m_end = start[cell + 1]; m < m_end; ++m) {
+              const Index j = members[m];
               if (j <= i) continue;
-              const double reach = Ri + P.radius[j] + skin;
-              if (box.minimum_image(xi - P.position[j]).squaredNorm() < reach * reach) mine.push_back(j);
+              const double reach = Ri + radius[j] + skin;
+              if (box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
             }
           }
         }
@@ -173,6 +181,12 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box, doubl
   pair_offsets_.swap(new_offsets);
   pair_partner_.swap(new_partner);
   pair_history_.swap(new_history);
+
+  // The cell list is scratch of this build only: give it back (the engine's
+  // memory per particle counts what it holds between builds).
+  std::vector<Index>().swap(cell_start_);
+  std::vector<Index>().swap(cell_members_);
+  std::vector<Index>().swap(cell_of_);
 
   // Transpose: the entries where each particle is the second body, in
   // ascending first body (the fill runs through the rows in order).

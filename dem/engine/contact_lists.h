@@ -47,6 +47,7 @@ class ContactLists {
 
   // Where particle i was at the last build (to tell when to rebuild).
   const Vec3& position_at_build(std::size_t i) const { return position_at_build_[i]; }
+  const Vec3* position_at_build_data() const { return position_at_build_.data(); }
   bool built_for(std::size_t particles, std::size_t walls) const {
     return position_at_build_.size() == particles && wall_point_at_build_.size() == walls &&
            pair_offsets_.size() == particles + 1;
@@ -69,6 +70,15 @@ class ContactLists {
   ContactHistory& wall_history(Index entry) { return wall_history_[entry]; }
   const ContactHistory& wall_history(Index entry) const { return wall_history_[entry]; }
 
+  // The raw arrays, for the engine's inner loops: offsets as pair_begin(0)
+  // onwards (n + 1 of them), partners and histories by entry.
+  const Index& pair_begin_ref() const { return pair_offsets_[0]; }
+  const Index* partner_data() const { return pair_partner_.data(); }
+  ContactHistory* pair_history_data() { return pair_history_.data(); }
+  const Index& second_begin_ref() const { return second_offsets_[0]; }
+  const Index* second_data() const { return second_entries_.data(); }
+  const Index& wall_begin_ref() const { return wall_offsets_[0]; }
+
   std::size_t pair_entries() const { return pair_partner_.size(); }
   std::size_t wall_entries() const { return wall_index_.size(); }
   // Entry of the pair (i, j) (either order) or of (i, wall); -1 if not a candidate.
@@ -88,7 +98,7 @@ class ContactLists {
   std::vector<ContactHistory> wall_history_;
   std::vector<Vec3> position_at_build_;
   std::vector<Vec3> wall_point_at_build_;
-  // Scratch of the cell list, kept to avoid reallocating at every build.
+  // Scratch of the cell list during a build (released at its end).
   std::vector<Index> cell_start_, cell_members_, cell_of_;
 };
 

@@ -32,6 +32,44 @@ inline ContactKinematics contact_kinematics(double approach, const Vec3& normal,
   return k;
 }
 
+// PeriodicBox::minimum_image and wrap with the box's flags and half lengths
+// held by value: the force loop and the drift call them for every candidate
+// pair and particle, and through a reference to the settings they would be
+// re-read after every store (the compiler cannot rule out aliasing). The same
+// arithmetic, so the same results bit for bit. (Branches, not selects: the
+// shifts are rare and well predicted, and writing every component would
+// defeat the store-to-load forwarding into the vector code that follows.)
+struct FastBox {
+  explicit FastBox(const PeriodicBox& box) {
+    for (int k = 0; k < 3; ++k) {
+      periodic[k] = box.periodic[k];
+      length[k] = box.length[k];
+      half[k] = 0.5 * box.length[k];
+    }
+  }
+  Vec3 minimum_image(Vec3 d) const {
+    for (int k = 0; k < 3; ++k) {
+      if (!periodic[k]) continue;
+      if (d[k] > half[k])
+        d[k] -= length[k];
+      else if (d[k] < -half[k])
+        d[k] += length[k];
+    }
+    return d;
+  }
+  void wrap(Vec3& x) const {
+    for (int k = 0; k < 3; ++k) {
+      if (!periodic[k]) continue;
+      if (x[k] >= length[k])
+        x[k] -= length[k];
+      else if (x[k] < 0)
+        x[k] += length[k];
+    }
+  }
+  bool periodic[3];
+  double length[3], half[3];
+};
+
 // A contact whose bodies are apart and that holds no bond: the law would
 // return "separated" and clear the tangential spring; do that without calling
 // it. Once the gap exceeds the skin the contact is forgotten altogether (see
@@ -130,21 +168,31 @@ void Engine::step() {
   const double dt = settings_.time_step, half = 0.5 * dt;
   Particles& P = particles_;
   const std::size_t n = P.size();
-  const PeriodicBox box = settings_.box;
+  const FastBox box(settings_.box);
   const bool parallel_team = parallel();
   const bool built = lists_.built_for(n, walls_.size());
+  Vec3* const x = P.position.data();
+  Vec3* const v = P.velocity.data();
+  Vec3* const w = P.angular_velocity.data();
+  const Vec3* const F = P.force.data();
+  const Vec3* const T = P.torque.data();
+  const double* const inv_m = P.inverse_mass.data();
+  const double* const inv_I = P.inverse_inertia.data();
+  const Vec3* const x_built = built ? lists_.position_at_build_data() : nullptr;
   // Kick and drift, measuring how far each particle got from where the lists
   // were built.
   double largest_d2 = 0;
 #pragma omp parallel for schedule(static) if (parallel_team) reduction(max : largest_d2)
   for (std::size_t i = 0; i < n; ++i) {
-    P.velocity[i] += (half * P.inverse_mass[i]) * P.force[i];
-    P.angular_velocity[i] += (half * P.inverse_inertia[i]) * P.torque[i];
-    P.position[i] += dt * P.velocity[i];
-    box.wrap(P.position[i]);
-    if (built) largest_d2 = std::max(largest_d2, box.minimum_image(P.position[i] - lists_.position_at_build(i)).squaredNorm());
+    const Vec3 v_i = v[i] + (half * inv_m[i]) * F[i];
+    v[i] = v_i;
+    w[i] += (half * inv_I[i]) * T[i];
+    Vec3 x_i = x[i] + dt * v_i;
+    box.wrap(x_i);
+    x[i] = x_i;
+    if (built) largest_d2 = std::max(largest_d2, box.minimum_image(x_i - x_built[i]).squaredNorm());
   }
-  for (Wall& w : walls_) w.advance(dt);
+  for (Wall& wall : walls_) wall.advance(dt);
   if (lists_outdated(std::sqrt(largest_d2))) rebuild_lists();
   evaluate(dt, half);  // forces at the new positions, then the closing kick
   time_ += dt;
@@ -178,48 +226,78 @@ void Engine::evaluate(double interval, double kick) {
 // Called inside a parallel region: every contact into its own slot.
 template <class Normal>
 void Engine::contact_forces(const Normal& normal, double interval) {
-  const Particles& P = particles_;
+  Particles& P = particles_;
   const std::size_t n = P.size();
-  const PeriodicBox& box = settings_.box;
+  const FastBox box(settings_.box);
   const double skin = settings_.skin;
   const double mu = settings_.particle_friction;
   const bool bonding = settings_.particle_bonding;
+  const Vec3 g = settings_.gravity;
+  // Raw arrays: a store into a history or a force slot could otherwise alias
+  // every vector's bookkeeping and force a reload of it per contact.
+  const Vec3* const x = P.position.data();
+  const Vec3* const v = P.velocity.data();
+  const Vec3* const w = P.angular_velocity.data();
+  const double* const radius = P.radius.data();
+  const double* const mass = P.mass.data();
+  Vec3* const force_out = P.force.data();
+  Vec3* const torque_out = P.torque.data();
+  const ContactLists::Index* const offsets = &lists_.pair_begin_ref();
+  const ContactLists::Index* const partner = lists_.partner_data();
+  ContactHistory* const histories = lists_.pair_history_data();
+  PairForce* const slots = pair_forces_.data();
+  std::uint8_t* const touching = pair_touching_.data();
+  // A family that cannot bond never holds a bond open beyond contact.
+  const auto held_open = [](const ContactHistory& history) {
+    if constexpr (Normal::can_bond) return history.bond == BondState::intact;
+    else return (static_cast<void>(history), false);
+  };
 
 #pragma omp for schedule(dynamic, 64) nowait
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 x_i = P.position[i], v_i = P.velocity[i], w_i = P.angular_velocity[i];
-    const double R_i = P.radius[i], m_i = P.mass[i];
-    for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) {
-      const auto j = lists_.partner(k);
-      ContactHistory& history = lists_.pair_history(k);
-      const Vec3 d = box.minimum_image(x_i - P.position[j]);
-      const double R_j = P.radius[j];
+    const Vec3 x_i = x[i], v_i = v[i], w_i = w[i];
+    const double R_i = radius[i], m_i = mass[i];
+    // Body 1's sums in row order (skipping a zero entry adds nothing).
+    Vec3 F_i = m_i * g;
+    Vec3 T_i = Vec3::Zero();
+    const ContactLists::Index row_end = offsets[i + 1];
+    for (ContactLists::Index k = offsets[i]; k < row_end; ++k) {
+      const auto j = partner[k];
+      ContactHistory& history = histories[k];
+      const Vec3 d = box.minimum_image(x_i - x[j]);
+      const double R_j = radius[j];
       const double reach = R_i + R_j;
       const double r2 = d.squaredNorm();
-      if (r2 >= reach * reach && history.bond != BondState::intact) {
+      if (r2 >= reach * reach && !held_open(history)) {
         const double reach_with_skin = reach + skin;
         release(history, r2 >= reach_with_skin * reach_with_skin);  // gap >= skin, without a square root
-        if (pair_touching_[k]) {  // written on the transition only: the sum below adds it unconditionally
-          pair_forces_[k] = PairForce{};
-          pair_touching_[k] = 0;
+        if (touching[k]) {  // written on the transition only: the sum below adds it unconditionally
+          slots[k] = PairForce{};
+          touching[k] = 0;
         }
         continue;
       }
       const double distance = std::sqrt(r2);
       const double h = reach - distance;
       const Vec3 n_ij = d / distance;
-      const double m_j = P.mass[j];
+      const double m_j = mass[j];
       // ContactPair::particles, spelt out so that it inlines.
       const ContactPair pair{R_i * R_j / reach, m_i * m_j / (m_i + m_j), mu, bonding};
-      const ContactKinematics kin = contact_kinematics(h, n_ij, v_i - P.velocity[j], R_i - 0.5 * h, w_i,
-                                                       R_j - 0.5 * h, P.angular_velocity[j], interval);
+      const ContactKinematics kin =
+          contact_kinematics(h, n_ij, v_i - v[j], R_i - 0.5 * h, w_i, R_j - 0.5 * h, w[j], interval);
       const ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
-      PairForce& out = pair_forces_[k];
-      pair_touching_[k] = 1;
-      out.force = r.normal_force * n_ij + r.tangential_force;
-      out.normal_cross_force = n_ij.cross(r.tangential_force);
-      out.half_approach = 0.5 * h;
+      PairForce& out = slots[k];
+      touching[k] = 1;
+      const Vec3 force = r.normal_force * n_ij + r.tangential_force;
+      const Vec3 normal_cross_force = n_ij.cross(r.tangential_force);
+      const double half_approach = 0.5 * h;
+      out.force = force;
+      out.second_torque = (R_j - half_approach) * normal_cross_force;
+      F_i += force;
+      T_i -= (R_i - half_approach) * normal_cross_force;
     }
+    force_out[i] = F_i;
+    torque_out[i] = T_i;
   }
 
 #pragma omp for schedule(dynamic, 256)
@@ -231,7 +309,7 @@ void Engine::contact_forces(const Normal& normal, double interval) {
       const Wall::Proximity near = wall.proximity(P.position[i]);
       const double R_i = P.radius[i];
       const double h = R_i - near.distance;
-      if (h <= 0 && history.bond != BondState::intact) {
+      if (h <= 0 && !held_open(history)) {
         release(history, -h >= skin);
         out = WallForce{};
         continue;
@@ -247,35 +325,42 @@ void Engine::contact_forces(const Normal& normal, double interval) {
 }
 
 // Called inside a parallel region, after contact_forces' barrier: each
-// particle sums its contacts in list order (deterministic, no atomics).
+// particle adds to its own row's sum (left in P.force/P.torque) the contacts
+// where it is body 2 and its walls, in list order (deterministic, no atomics).
 void Engine::sum_forces(double kick) {
   Particles& P = particles_;
   const std::size_t n = P.size();
-  const Vec3 g = settings_.gravity;
+  Vec3* const force = P.force.data();
+  Vec3* const torque = P.torque.data();
+  Vec3* const v = P.velocity.data();
+  Vec3* const w = P.angular_velocity.data();
+  const double* const inv_m = P.inverse_mass.data();
+  const double* const inv_I = P.inverse_inertia.data();
+  const ContactLists::Index* const second_offsets = &lists_.second_begin_ref();
+  const ContactLists::Index* const second = lists_.second_data();
+  const ContactLists::Index* const wall_offsets = &lists_.wall_begin_ref();
+  const PairForce* const slots = pair_forces_.data();
+  const WallForce* const wall_slots = wall_forces_.data();
 #pragma omp for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double R_i = P.radius[i];
-    Vec3 F = P.mass[i] * g;
-    Vec3 T = Vec3::Zero();
-    for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) {
-      const PairForce& c = pair_forces_[k];  // zero unless touching
-      F += c.force;
-      T -= (R_i - c.half_approach) * c.normal_cross_force;
-    }
-    for (auto s = lists_.second_begin(i); s < lists_.second_end(i); ++s) {
-      const PairForce& c = pair_forces_[lists_.second_entry(s)];
+    Vec3 F = force[i];
+    Vec3 T = torque[i];
+    const ContactLists::Index second_end = second_offsets[i + 1];
+    for (ContactLists::Index s = second_offsets[i]; s < second_end; ++s) {
+      const PairForce& c = slots[second[s]];  // zero unless touching
       F -= c.force;
-      T -= (R_i - c.half_approach) * c.normal_cross_force;
+      T -= c.second_torque;
     }
-    for (auto q = lists_.wall_begin(i); q < lists_.wall_end(i); ++q) {
-      F += wall_forces_[q].force;
-      T += wall_forces_[q].torque;
+    const ContactLists::Index wall_end = wall_offsets[i + 1];
+    for (ContactLists::Index q = wall_offsets[i]; q < wall_end; ++q) {
+      F += wall_slots[q].force;
+      T += wall_slots[q].torque;
     }
-    P.force[i] = F;
-    P.torque[i] = T;
+    force[i] = F;
+    torque[i] = T;
     if (kick > 0) {
-      P.velocity[i] += (kick * P.inverse_mass[i]) * F;
-      P.angular_velocity[i] += (kick * P.inverse_inertia[i]) * T;
+      v[i] += (kick * inv_m[i]) * F;
+      w[i] += (kick * inv_I[i]) * T;
     }
   }
 }

@@ -64,11 +64,11 @@ struct EngineSettings {
 };
 
 // What the force loop leaves for each pair contact: the force on body 1 and
-// n x F (torques are -l n x F with the arm l = R - h/2 of each body).
+// the torque on body 2 (torques are -l n x F_T with the arm l = R - h/2 of
+// each body; body 1's own torque is summed in the force loop itself).
 struct PairForce {
   Vec3 force = Vec3::Zero();
-  Vec3 normal_cross_force = Vec3::Zero();
-  double half_approach = 0;
+  Vec3 second_torque = Vec3::Zero();
 };
 // ... and for each wall contact: the force and torque on the particle.
 struct WallForce {
@@ -128,7 +128,10 @@ class Engine {
 
  private:
   // The force evaluation; with kick > 0 the closing half kick v += kick F/m
-  // (and omega) is fused into the per-particle sum.
+  // (and omega) is fused into the per-particle sum. contact_forces leaves in
+  // Particles::force/torque each particle's gravity plus its own row (the
+  // contacts where it is body 1), summed in row order; sum_forces adds the
+  // transposed row and the walls, so the order of the sum is fixed.
   void evaluate(double interval, double kick);
   template <class Normal>
   void contact_forces(const Normal& normal, double interval);

@@ -89,17 +89,24 @@ struct BondEnvelope {
 
 // Everything a contact remembers between steps. Branch data that depend only
 // on h_max are cached here and recomputed only when h_max grows.
+//
+// Layout: the fields every contact reads each step (h_max, the bond state, the
+// shear spring) come first, within 48 bytes, so a Hertz–Mindlin contact (no
+// bond, no unloading branch of its own) touches only those; the branch and
+// bond caches follow.
 struct ContactHistory {
   double h_max = 0;
-  UnloadingBranch unloading;
+  Vec3 tangential_force = Vec3::Zero();  // elastic (spring) part, stored as force
+  double tangential_stiffness = 0;       // k_t of the step that stored it
   BondState bond = BondState::none;
+  // Cached branch of h_max (families whose unloading retraces loading, see
+  // normal_models.h, need none and leave it at its default).
+  UnloadingBranch unloading;
   BondEnvelope bond_envelope;
   double bond_opening_max = 0;   // largest opening reached past the peak (damage)
   // Fraction of the bond's strength (and bonded area) left: 1 until the opening
   // passes the peak, then envelope(s_max)/F_b, down to 0 at failure.
   double bond_strength_fraction() const;
-  Vec3 tangential_force = Vec3::Zero();  // elastic (spring) part, stored as force
-  double tangential_stiffness = 0;       // k_t of the step that stored it
 };
 
 struct ContactResponse {

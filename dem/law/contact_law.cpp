@@ -47,6 +47,7 @@ ElasticPlasticAdhesiveNormal::ElasticPlasticAdhesiveNormal(const ElasticPlasticA
     : p_(p),
       elastic_{p.youngs_modulus_Pa, p.poisson_ratio},
       E_star_(elastic_.effective_modulus()),
+      G_star_(elastic_.effective_shear_modulus()),
       plastic_pressure_(p.hardness_factor * p.yield_stress_Pa) {}
 
 double DampingParameters::coefficient() const {
@@ -123,75 +124,12 @@ BondResponse bond_tension(double s, ContactHistory& history) {
 void tangential_update(TangentialRule rule, const ContactPair& pair, const ContactKinematics& kin,
                        double shear_modulus, double damping_coefficient, double tension, ContactHistory& history,
                        ContactResponse& r) {
-  const Vec3& n = kin.normal;
-  const bool bonded = history.bond == BondState::intact;
-  // While bonded, the area made at h_max stays attached (as far as the bond is
-  // intact) and carries the shear, in compression and in tension alike.
-  const double f = bonded ? history.bond_strength_fraction() : 0.0;
-  const double a_t = bonded ? std::max(r.contact_radius, f * history.unloading.contact_radius_max) : r.contact_radius;
-  const double k_t = 8.0 * shear_modulus * a_t;
-  const double k_old = history.tangential_stiffness;
-
-  Vec3 spring = history.tangential_force;
-  if (rule == TangentialRule::liggghts) {
-    spring = k_old > 0 ? Vec3(spring * (k_t / k_old)) : Vec3::Zero();
-    spring -= k_t * kin.tangential_increment;
-    spring -= n.dot(spring) * n;
-  } else {
-    // Rotate with the contact plane (project, keep the magnitude), then let a
-    // softer contact carry less but never let a stiffer one add energy.
-    const double magnitude = spring.norm();
-    if (magnitude > 0) {
-      spring -= n.dot(spring) * n;
-      const double projected = spring.norm();
-      spring = projected > 0 ? Vec3(spring * (magnitude / projected)) : Vec3::Zero();
-    }
-    spring = k_old > 0 ? Vec3(spring * std::min(1.0, k_t / k_old)) : Vec3::Zero();
-    spring -= k_t * kin.tangential_increment;
-  }
-  Vec3 damping = Vec3::Zero();
-  if (damping_coefficient > 0 && k_t > 0)
-    damping = -damping_coefficient * std::sqrt(k_t * pair.effective_mass) * kin.tangential_velocity;
-
-  const auto coulomb = [&] {
-    return pair.friction * (rule == TangentialRule::liggghts ? std::abs(r.normal_force) : std::max(r.normal_force, 0.0));
-  };
-  double cap = coulomb();
-  if (bonded && f > 0) {
-    const double ratio = std::min(tension / (f * history.bond_envelope.pull_off_force), 1.0);
-    cap += f * history.bond_envelope.tangential_strength * std::sqrt(1.0 - ratio * ratio);
-  }
-  if (bonded && spring.norm() > cap) {
-    // Combined normal/shear failure of the bond: tension and bonded shear go at once.
-    history.bond = BondState::broken;
-    r.bond_broke = true;
-    if (r.branch == Branch::tension) {
-      r = ContactResponse{};
-      r.bond_broke = true;
-      history.tangential_force.setZero();
-      history.tangential_stiffness = 0;
-      return;
-    }
-    cap = coulomb();
-  }
-  Vec3 total = spring + damping;
-  if (rule == TangentialRule::liggghts) {
-    if (spring.norm() > cap) {
-      spring *= cap / spring.norm();
-      total = spring;
-      r.sliding = true;
-    }
-  } else if (total.norm() > cap) {
-    total *= cap / total.norm();
-    const double stored = spring.norm();
-    if (stored > cap) spring *= cap / stored;  // the spring never holds more than the cap
-    r.sliding = true;
-  }
-  history.tangential_force = spring;
-  history.tangential_stiffness = k_t;
-  r.tangential_force = total;
-  r.tangential_stiffness = k_t;
-  r.tangential_cap = cap;
+  if (rule == TangentialRule::liggghts)
+    tangential_update_for<TangentialRule::liggghts, true>(pair, kin, shear_modulus, damping_coefficient, tension,
+                                                          history, r);
+  else
+    tangential_update_for<TangentialRule::dissipative, true>(pair, kin, shear_modulus, damping_coefficient, tension,
+                                                             history, r);
 }
 
 }  // namespace detail

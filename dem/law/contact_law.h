@@ -93,10 +93,101 @@ struct BondResponse {
 BondResponse bond_tension(double opening, ContactHistory& history);
 
 // The shear spring, the bond's shear failure and the tangential damping; may
-// break the bond (then a contact in tension separates).
+// break the bond (then a contact in tension separates). The general entry
+// point; the engine and evaluate_with use the template below, compiled for
+// the family (no bond code for families that cannot bond).
 void tangential_update(TangentialRule rule, const ContactPair& pair, const ContactKinematics& kinematics,
                        double shear_modulus, double damping_coefficient, double tension,
                        ContactHistory& history, ContactResponse& response);
+
+template <TangentialRule rule, bool can_bond>
+inline void tangential_update_for(const ContactPair& pair, const ContactKinematics& kin, double shear_modulus,
+                                  double damping_coefficient, double tension, ContactHistory& history,
+                                  ContactResponse& r) {
+  const Vec3& n = kin.normal;
+  // While bonded, the area made at h_max stays attached (as far as the bond is
+  // intact) and carries the shear, in compression and in tension alike.
+  bool bonded = false;
+  double f = 0.0, a_t = r.contact_radius;
+  if constexpr (can_bond) {
+    bonded = history.bond == BondState::intact;
+    if (bonded) {
+      f = history.bond_strength_fraction();
+      a_t = std::max(r.contact_radius, f * history.unloading.contact_radius_max);
+    }
+  }
+  const double k_t = 8.0 * shear_modulus * a_t;
+  const double k_old = history.tangential_stiffness;
+
+  Vec3 spring = history.tangential_force;
+  if constexpr (rule == TangentialRule::liggghts) {
+    spring = k_old > 0 ? Vec3(spring * (k_t / k_old)) : Vec3::Zero();
+    spring -= k_t * kin.tangential_increment;
+    spring -= n.dot(spring) * n;
+  } else {
+    // Rotate with the contact plane (project, keep the magnitude), then let a
+    // softer contact carry less but never let a stiffer one add energy.
+    const double magnitude2 = spring.squaredNorm();
+    if (magnitude2 > 0) {
+      const double magnitude = std::sqrt(magnitude2);
+      spring -= n.dot(spring) * n;
+      const double projected = spring.norm();
+      spring = projected > 0 ? Vec3(spring * (magnitude / projected)) : Vec3::Zero();
+    }
+    spring = k_old > 0 ? Vec3(spring * std::min(1.0, k_t / k_old)) : Vec3::Zero();
+    spring -= k_t * kin.tangential_increment;
+  }
+  Vec3 damping = Vec3::Zero();
+  if (damping_coefficient > 0 && k_t > 0)
+    damping = -damping_coefficient * std::sqrt(k_t * pair.effective_mass) * kin.tangential_velocity;
+
+  const auto coulomb = [&] {
+    if constexpr (rule == TangentialRule::liggghts) return pair.friction * std::abs(r.normal_force);
+    else return pair.friction * std::max(r.normal_force, 0.0);
+  };
+  double cap = coulomb();
+  if constexpr (can_bond) {
+    if (bonded && f > 0) {
+      const double ratio = std::min(tension / (f * history.bond_envelope.pull_off_force), 1.0);
+      cap += f * history.bond_envelope.tangential_strength * std::sqrt(1.0 - ratio * ratio);
+    }
+    if (bonded && spring.norm() > cap) {
+      // Combined normal/shear failure of the bond: tension and bonded shear go at once.
+      history.bond = BondState::broken;
+      r.bond_broke = true;
+      if (r.branch == Branch::tension) {
+        r = ContactResponse{};
+        r.bond_broke = true;
+        history.tangential_force.setZero();
+        history.tangential_stiffness = 0;
+        return;
+      }
+      cap = coulomb();
+    }
+  }
+  Vec3 total = spring + damping;
+  if constexpr (rule == TangentialRule::liggghts) {
+    const double stored2 = spring.squaredNorm();
+    if (stored2 > cap * cap) {
+      spring *= cap / std::sqrt(stored2);
+      total = spring;
+      r.sliding = true;
+    }
+  } else {
+    const double total2 = total.squaredNorm();
+    if (total2 > cap * cap) {
+      total *= cap / std::sqrt(total2);
+      const double stored2 = spring.squaredNorm();
+      if (stored2 > cap * cap) spring *= cap / std::sqrt(stored2);  // the spring never holds more than the cap
+      r.sliding = true;
+    }
+  }
+  history.tangential_force = spring;
+  history.tangential_stiffness = k_t;
+  r.tangential_force = total;
+  r.tangential_stiffness = k_t;
+  r.tangential_cap = cap;
+}
 
 // xi^n for the unloading branch; the Thornton–Ning exponents without log/exp.
 inline double branch_power(double xi, double n) {
@@ -111,19 +202,47 @@ template <class Normal>
 double normal_update(const Normal& normal, const ContactPair& pair, double h, ContactHistory& history,
                      ContactResponse& r) {
   const double R_star = pair.effective_radius;
+  if constexpr (Normal::retraces_loading && !Normal::can_bond) {
+    // Elastic without bonds (Hertz): one curve both ways, only h_max to keep
+    // (it tells loading from unloading); no branch cache, no bond.
+    if (!(h > 0)) return 0;  // separated
+    const LoadingPoint L = normal.loading(h, R_star);
+    if (h >= history.h_max) {
+      history.h_max = h;
+      r.branch = Branch::loading;
+    } else {
+      r.branch = Branch::unloading;
+    }
+    r.normal_force = L.force;
+    r.contact_radius = L.contact_radius;
+    r.normal_stiffness = L.stiffness;
+    return 0;
+  }
   if (h > 0 && h >= history.h_max) {
     // Virgin loading: extend the history and re-derive the branches of the new h_max.
     const bool grew = h > history.h_max;
-    const LoadingPoint L = normal.loading(h, R_star);
-    history.h_max = h;
-    history.unloading = normal.unloading_branch(h, R_star, L);
-    if (pair.bonding && history.bond != BondState::broken && grew) {
-      // Pressing an intact bond beyond its h_max re-makes the contact over the
-      // whole new area: the envelope grows with it and earlier softening heals.
-      history.bond_envelope = normal.bond_envelope(h, R_star, history.unloading);
-      history.bond_opening_max = 0;
-      if (history.bond == BondState::none && history.bond_envelope.pull_off_force > 0)
-        history.bond = BondState::intact;
+    // Pressing an intact bond beyond its h_max re-makes the contact over the
+    // whole new area: the envelope grows with it and earlier softening heals.
+    const auto remake_bond = [&](const auto& envelope) {
+      if (Normal::can_bond && pair.bonding && history.bond != BondState::broken && grew) {
+        history.bond_envelope = envelope();
+        history.bond_opening_max = 0;
+        if (history.bond == BondState::none && history.bond_envelope.pull_off_force > 0)
+          history.bond = BondState::intact;
+      }
+    };
+    LoadingPoint L;
+    if constexpr (Normal::shares_lookup) {  // one table lookup serves all three (the same numbers)
+      const auto p = normal.locate(h, R_star);
+      L = normal.loading_at(p, h, R_star);
+      history.h_max = h;
+      history.unloading = normal.unloading_branch_at(p, h, R_star, L);
+      remake_bond([&] { return normal.bond_envelope_at(p, R_star, history.unloading); });
+    } else {
+      L = normal.loading(h, R_star);
+      history.h_max = h;
+      history.unloading = normal.unloading_branch(h, R_star, L);
+      remake_bond([&] { return normal.bond_envelope(h, R_star, history.unloading); });
     }
     r.branch = Branch::loading;
     r.normal_force = L.force;
@@ -147,7 +266,7 @@ double normal_update(const Normal& normal, const ContactPair& pair, double h, Co
     }
     return 0;
   }
-  if (history.bond != BondState::intact) return 0;  // separated
+  if (!Normal::can_bond || history.bond != BondState::intact) return 0;  // separated
   const BondResponse b = bond_tension(U.residual_approach - h, history);
   if (b.broke) {
     r.bond_broke = true;
@@ -160,9 +279,12 @@ double normal_update(const Normal& normal, const ContactPair& pair, double h, Co
 }
 }  // namespace detail
 
+// Always inlined: the engine's force loop calls it for every touching contact,
+// and inlined the response never goes through memory.
 template <class Normal>
-ContactResponse ContactLaw::evaluate_with(const Normal& normal, const ContactPair& pair,
-                                          const ContactKinematics& kin, ContactHistory& history) const {
+[[gnu::always_inline]] inline ContactResponse ContactLaw::evaluate_with(const Normal& normal, const ContactPair& pair,
+                                                                        const ContactKinematics& kin,
+                                                                        ContactHistory& history) const {
   ContactResponse r;
   const double tension = detail::normal_update(normal, pair, kin.approach, history, r);
   if (r.branch == Branch::separated) {
@@ -176,8 +298,8 @@ ContactResponse ContactLaw::evaluate_with(const Normal& normal, const ContactPai
     const double k = current_stiffness ? r.normal_stiffness : history.unloading.elastic_stiffness();
     if (k > 0) r.normal_force += damping_coefficient_ * std::sqrt(k * pair.effective_mass) * kin.approach_rate;
   }
-  detail::tangential_update(Normal::tangential_rule, pair, kin, normal.elastic().effective_shear_modulus(),
-                            damping_coefficient_, tension, history, r);
+  detail::tangential_update_for<Normal::tangential_rule, Normal::can_bond>(
+      pair, kin, normal.effective_shear_modulus(), damping_coefficient_, tension, history, r);
   return r;
 }
 

@@ -50,8 +50,14 @@ class HertzNormal {
  public:
   static constexpr TangentialRule tangential_rule = TangentialRule::liggghts;
   static constexpr bool retraces_loading = true;  // elastic: unloading = loading
-  explicit HertzNormal(ElasticConstants elastic) : elastic_(elastic), E_star_(elastic.effective_modulus()) {}
+  static constexpr bool can_bond = false;         // bond_envelope() is always empty
+  static constexpr bool shares_lookup = false;   // no table (see TabulatedNormal)
+  explicit HertzNormal(ElasticConstants elastic)
+      : elastic_(elastic),
+        E_star_(elastic.effective_modulus()),
+        G_star_(elastic.effective_shear_modulus()) {}
   const ElasticConstants& elastic() const { return elastic_; }
+  double effective_shear_modulus() const { return G_star_; }
 
   LoadingPoint loading(double h, double R_star) const {
     const double a = std::sqrt(R_star * h);
@@ -71,7 +77,7 @@ class HertzNormal {
 
  private:
   ElasticConstants elastic_;
-  double E_star_;
+  double E_star_, G_star_;
 };
 
 // --------------------------------------------------------------------------
@@ -104,8 +110,11 @@ class ElasticPlasticAdhesiveNormal {
  public:
   static constexpr TangentialRule tangential_rule = TangentialRule::dissipative;
   static constexpr bool retraces_loading = false;
+  static constexpr bool can_bond = true;
+  static constexpr bool shares_lookup = false;
   explicit ElasticPlasticAdhesiveNormal(const ElasticPlasticAdhesiveParameters& p);
   const ElasticConstants& elastic() const { return elastic_; }
+  double effective_shear_modulus() const { return G_star_; }
   const ElasticPlasticAdhesiveParameters& parameters() const { return p_; }
 
   LoadingPoint loading(double h, double R_star) const {
@@ -146,7 +155,7 @@ class ElasticPlasticAdhesiveNormal {
  private:
   ElasticPlasticAdhesiveParameters p_;
   ElasticConstants elastic_;
-  double E_star_;
+  double E_star_, G_star_;
   double plastic_pressure_;  // p_y = hardness_factor * sigma_y
 };
 

@@ -42,7 +42,11 @@ GridColumn GridColumn::automatic(const std::vector<double>& values) {
 }
 
 TabulatedNormal::TabulatedNormal(const io::LawTables& t)
-    : tables_(t), elastic_{t.youngs_modulus_Pa, t.poisson_ratio}, sigma_ref_(t.reference_stress_Pa), grid_(t.h_over_R) {
+    : tables_(t),
+      elastic_{t.youngs_modulus_Pa, t.poisson_ratio},
+      G_star_(elastic_.effective_shear_modulus()),
+      sigma_ref_(t.reference_stress_Pa),
+      grid_(t.h_over_R) {
   if (!(t.reference_stress_Pa > 0)) table_error("reference_stress_Pa must be > 0");
   if (!(t.youngs_modulus_Pa > 0)) table_error("youngs_modulus_Pa must be > 0");
   if (!(t.poisson_ratio > -1 && t.poisson_ratio < 0.5)) table_error("poisson_ratio must lie in (-1, 0.5)");
