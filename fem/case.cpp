@@ -1,0 +1,121 @@
+#include "fem/case.h"
+
+#include "common/errors.h"
+
+namespace greenbody::fem {
+
+using config::Range;
+
+config::Schema case_schema() {
+  const Parameters d;  // the defaults live in the structs
+  config::Schema s("greenbody-fem");
+  s.table("geometry", "The granule (half of it is meshed: the quarter disk against the symmetry plane)")
+      .real("radius_m", d.geometry.radius, "m", "granule radius R", Range::above(0))
+      .string("mesh", d.geometry.geometry, "quarter_disk: half granule; cylinder: homogeneous compression test",
+              {"quarter_disk", "cylinder"})
+      .string("refinement", d.geometry.refinement, "named refinement level of the mesh",
+              {"coarse", "medium", "fine", "very_fine"})
+      .integer("pole_refinements", d.geometry.pole_refinements,
+               "extra refinement levels within pole_zone_over_R of the contact pole", Range::between(0, 12))
+      .real("pole_zone_over_R", d.geometry.pole_zone_over_R, "", "radius of the extra-refined zone / R",
+            Range{0.0, 1.0, true, false})
+      .real("cylinder_height_m", d.geometry.cylinder_height, "m", "full height H of the cylinder (mesh = cylinder)",
+            Range::above(0));
+  s.table("material", "The granule material (a material.toml from greenbody-calibrate material fits here)")
+      .string("model", d.material.model, "elastic: Hencky hyperelastic; j2: finite-strain J2 plasticity",
+              {"elastic", "j2"})
+      .real("youngs_modulus_Pa", d.material.youngs_modulus_Pa, "Pa", "Young's modulus E", Range::above(0))
+      .real("poisson_ratio", d.material.poisson_ratio, "", "Poisson's ratio", Range{-1.0, 0.5, true, true})
+      .real("yield_stress_Pa", d.material.yield_stress_Pa, "Pa", "initial yield stress sigma_y0", Range::above(0))
+      .string("hardening", d.material.hardening,
+              "linear: sigma_y0 + H eps_p; power: sigma_y0 (1 + eps_p/eps0)^(1/m); table: piecewise linear",
+              {"linear", "power", "table"})
+      .real("hardening_modulus_Pa", d.material.hardening_modulus_Pa, "Pa", "H (hardening = linear)",
+            Range::at_least(0))
+      .real("hardening_eps0", d.material.hardening_eps0, "", "eps0 (hardening = power)", Range::above(0))
+      .real("hardening_exponent", d.material.hardening_exponent, "", "m (hardening = power)", Range::above(0))
+      .real_list("hardening_table_eps_p", d.material.table_eps_p, "",
+                 "equivalent plastic strains of the table (hardening = table), ascending from 0", Range::at_least(0))
+      .real_list("hardening_table_sigma_Pa", d.material.table_sigma_Pa, "Pa",
+                 "yield stresses at hardening_table_eps_p", Range::above(0));
+  s.table("contact", "The rigid flat the granule is pressed against")
+      .string("kind", d.contact.kind,
+              "granule_pair: frictionless symmetry plane of two equal granules; plate: the plate test",
+              {"granule_pair", "plate"})
+      .real("friction", d.contact.friction, "", "Coulomb friction at the plate (kind = plate)", Range::at_least(0))
+      .real("penalty", d.contact.penalty, "", "penalty stiffness, in units of E / (contact face length)",
+            Range::above(0));
+  s.table("loading", "The load program: approach-controlled loading to h_max, unloading to zero force")
+      .real("h_max_over_R", d.loading.h_max_over_R, "", "largest full approach h_max / R", Range{0.0, 0.6, true, false})
+      .integer("load_steps", d.loading.load_steps, "load steps to h_max (adaptive: cut back on failure)",
+               Range::between(1, 100000))
+      .boolean("unload", d.loading.unload, "unload to zero force after h_max")
+      .boolean("reload", d.loading.reload, "reload to h_max after unloading")
+      .integer("max_cutbacks", d.loading.max_cutbacks, "consecutive step halvings before giving up",
+               Range::between(0, 60))
+      .integer("max_newton_iterations", d.loading.max_newton_iterations, "Newton iterations per step at most",
+               Range::between(1, 1000))
+      .real("residual_tolerance", d.loading.residual_tolerance, "",
+            "Newton convergence: |residual| / force scale", Range::above(0));
+  s.table("solver", "Nonlinear solver options")
+      .boolean("line_search", d.line_search, "backtracking line search on the residual norm")
+      .boolean("extrapolate", d.extrapolate, "predict each step from the previous increment")
+      .boolean("fbar", d.fbar, "F-bar (Q2/P0 volumetric) against volumetric locking");
+  s.table("output", "What is written to --out")
+      .integer("vtu_every", d.output.vtu_every, "VTU every N accepted steps (0: only the last state)",
+               Range::between(0, 1000000))
+      .boolean("verbose", d.output.verbose, "print the Newton table");
+  return s;
+}
+
+Parameters parameters_from_case(const config::Case& c) {
+  Parameters p;
+  p.geometry.radius = c.real("geometry.radius_m");
+  p.geometry.geometry = c.string("geometry.mesh");
+  p.geometry.refinement = c.string("geometry.refinement");
+  p.geometry.pole_refinements = static_cast<unsigned>(c.integer("geometry.pole_refinements"));
+  p.geometry.pole_zone_over_R = c.real("geometry.pole_zone_over_R");
+  p.geometry.cylinder_height = c.real("geometry.cylinder_height_m");
+  p.material.model = c.string("material.model");
+  p.material.youngs_modulus_Pa = c.real("material.youngs_modulus_Pa");
+  p.material.poisson_ratio = c.real("material.poisson_ratio");
+  p.material.yield_stress_Pa = c.real("material.yield_stress_Pa");
+  p.material.hardening = c.string("material.hardening");
+  p.material.hardening_modulus_Pa = c.real("material.hardening_modulus_Pa");
+  p.material.hardening_eps0 = c.real("material.hardening_eps0");
+  p.material.hardening_exponent = c.real("material.hardening_exponent");
+  p.material.table_eps_p = c.real_list("material.hardening_table_eps_p");
+  p.material.table_sigma_Pa = c.real_list("material.hardening_table_sigma_Pa");
+  p.contact.kind = c.string("contact.kind");
+  p.contact.friction = c.real("contact.friction");
+  p.contact.penalty = c.real("contact.penalty");
+  p.loading.h_max_over_R = c.real("loading.h_max_over_R");
+  p.loading.load_steps = static_cast<unsigned>(c.integer("loading.load_steps"));
+  p.loading.unload = c.boolean("loading.unload");
+  p.loading.reload = c.boolean("loading.reload");
+  p.loading.max_cutbacks = static_cast<unsigned>(c.integer("loading.max_cutbacks"));
+  p.loading.max_newton_iterations = static_cast<unsigned>(c.integer("loading.max_newton_iterations"));
+  p.loading.residual_tolerance = c.real("loading.residual_tolerance");
+  p.line_search = c.boolean("solver.line_search");
+  p.extrapolate = c.boolean("solver.extrapolate");
+  p.fbar = c.boolean("solver.fbar");
+  p.output.vtu_every = static_cast<unsigned>(c.integer("output.vtu_every"));
+  p.output.verbose = c.boolean("output.verbose");
+
+  const std::string where = c.source().empty() ? std::string("case (defaults and --set)") : c.source().string();
+  if (p.material.hardening == "table") {
+    const auto& e = p.material.table_eps_p;
+    if (e.size() < 2 || e.size() != p.material.table_sigma_Pa.size() || e.front() != 0)
+      throw io::InputError(where + ": key 'material.hardening_table_eps_p': a hardening table needs >= 2 points, "
+                           "starting at eps_p = 0, and as many as material.hardening_table_sigma_Pa");
+    for (std::size_t i = 1; i < e.size(); ++i)
+      if (!(e[i] > e[i - 1]))
+        throw io::InputError(where + ": key 'material.hardening_table_eps_p': must be strictly ascending");
+  }
+  if (p.contact.kind == "granule_pair" && p.contact.friction > 0)
+    throw io::InputError(where + ": key 'contact.friction': the symmetry plane of a granule pair is frictionless; "
+                         "use contact.kind = \"plate\" for friction");
+  return p;
+}
+
+}  // namespace greenbody::fem

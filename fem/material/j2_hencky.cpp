@@ -1,0 +1,177 @@
+#include "fem/material/j2_hencky.h"
+
+#include <cmath>
+
+#include "common/errors.h"
+#include "fem/material/dual.h"
+
+namespace greenbody::fem {
+
+namespace {
+
+using D = Dual<5>;
+
+// g(q) = atanh(sqrt q)/sqrt q, smooth in q in [0, 1).
+template <typename T>
+T atanh_ratio(const T& q) {
+  if (value_of(q) < 1e-4) {
+    // 1 + q/3 + q^2/5 + q^3/7 + q^4/9; truncation error < q^5/11 < 1e-20.
+    return 1.0 + q * (1.0 / 3.0 + q * (1.0 / 5.0 + q * (1.0 / 7.0 + q / 9.0)));
+  }
+  const T s = sqrt(q);
+  return atanh(s) / s;
+}
+
+// Symmetric 2x2 block (a11, a12, a22) of an SPD matrix: returns ln A.
+template <typename T>
+void log_sym2(const T& a11, const T& a12, const T& a22, T& l11, T& l12, T& l22) {
+  const T m = 0.5 * (a11 + a22);
+  const T h = 0.5 * (a11 - a22);
+  const T q = (h * h + a12 * a12) / (m * m);  // (delta/m)^2 < 1 for SPD
+  const T g = atanh_ratio(q);
+  const T beta = g / m;
+  const T alpha = 0.5 * log(m * m * (1.0 - q)) - g;
+  l11 = alpha + beta * a11;
+  l12 = beta * a12;
+  l22 = alpha + beta * a22;
+}
+
+// exp of a symmetric 2x2 block (double only: history update).
+void exp_sym2(double a11, double a12, double a22, double& e11, double& e12, double& e22) {
+  const double m = 0.5 * (a11 + a22);
+  const double h = 0.5 * (a11 - a22);
+  const double d2 = h * h + a12 * a12;
+  const double d = std::sqrt(d2);
+  const double c = std::cosh(d);
+  const double s = d2 < 1e-8 ? 1.0 + d2 / 6.0 + d2 * d2 / 120.0 : std::sinh(d) / d;
+  const double em = std::exp(m);
+  e11 = em * (c + s * h);
+  e22 = em * (c - s * h);
+  e12 = em * s * a12;
+}
+
+// Local Newton for q_tr - 3 G dg - sigma_y(ep + dg) = 0 on [0, q_tr / 3G],
+// safeguarded by bisection. Returns false if not converged.
+bool solve_return(const Hardening& hard, double G, double q_tr, double ep, double& dg) {
+  double lo = 0.0, hi = q_tr / (3.0 * G);
+  dg = 0.0;
+  const double scale = q_tr;
+  for (int it = 0; it < 60; ++it) {
+    const double f = q_tr - 3.0 * G * dg - hard.yield_stress(ep + dg);
+    if (!std::isfinite(f)) return false;
+    if (std::abs(f) <= 1e-13 * scale) return true;
+    if (f > 0) lo = dg; else hi = dg;
+    const double df = -3.0 * G - hard.slope(ep + dg);
+    double next = dg - f / df;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    dg = next;
+    if (hi - lo <= 1e-16 * (hi + 1e-300)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+J2Hencky::J2Hencky(double E, double nu, std::shared_ptr<const Hardening> hardening)
+    : G_(E / (2.0 * (1.0 + nu))), K_(E / (3.0 * (1.0 - 2.0 * nu))), hardening_(std::move(hardening)) {
+  if (!(E > 0.0)) throw io::InputError("material.youngs_modulus_Pa must be > 0");
+  if (!(nu > -1.0 && nu < 0.5)) throw io::InputError("material.poisson_ratio must be in (-1, 0.5)");
+}
+
+bool J2Hencky::update(const AxiF& Fv, const History& old, History& updated, Response& out,
+                      UpdateMode mode) const {
+  D F[5];
+  for (int i = 0; i < 5; ++i) F[i] = D::variable(Fv[i], i);
+  const double det2 = Fv[Frr] * Fv[Fzz] - Fv[Frz] * Fv[Fzr];
+  if (!(det2 > 0.0) || !(Fv[Ftt] > 0.0) || !std::isfinite(det2)) return false;
+
+  // b_e^trial = F C F^T on the block, C = C_p^{-1}_n.
+  const double c11 = old.cp_inv[0], c12 = old.cp_inv[1], c22 = old.cp_inv[2], c33 = old.cp_inv[3];
+  const D FC11 = F[Frr] * c11 + F[Frz] * c12, FC12 = F[Frr] * c12 + F[Frz] * c22;
+  const D FC21 = F[Fzr] * c11 + F[Fzz] * c12, FC22 = F[Fzr] * c12 + F[Fzz] * c22;
+  const D b11 = FC11 * F[Frr] + FC12 * F[Frz];
+  const D b12 = FC11 * F[Fzr] + FC12 * F[Fzz];
+  const D b22 = FC21 * F[Fzr] + FC22 * F[Fzz];
+  const D b33 = F[Ftt] * F[Ftt] * c33;
+
+  D e11, e12, e22;
+  log_sym2(b11, b12, b22, e11, e12, e22);
+  e11 = 0.5 * e11; e12 = 0.5 * e12; e22 = 0.5 * e22;
+  const D e33 = 0.5 * log(b33);
+
+  const D tr = e11 + e22 + e33;
+  const D d11 = e11 - tr / 3.0, d22 = e22 - tr / 3.0, d33 = e33 - tr / 3.0;
+  D factor(1.0);  // dev eps_e = factor * dev eps_trial
+  double eps_p_new = old.eps_p, dissipation = old.dissipation;
+  bool plastic = false;
+
+  if (hardening_) {
+    const D dev2 = d11 * d11 + d22 * d22 + d33 * d33 + 2.0 * e12 * e12;
+    const double q_tr = 2.0 * G_ * std::sqrt(1.5 * dev2.v);
+    const double sy = hardening_->yield_stress(old.eps_p);
+    bool do_plastic = q_tr - sy > 1e-12 * sy;
+    double dg = 0.0;
+    if (do_plastic) {
+      if (!solve_return(*hardening_, G_, q_tr, old.eps_p, dg)) return false;
+    } else if (mode == UpdateMode::keep_plastic && q_tr > 0.9 * sy) {
+      // held plastic just below the yield surface: small negative dgamma;
+      // released (elastic) if that is not small
+      for (int it = 0; it < 20; ++it) {
+        const double f = q_tr - 3.0 * G_ * dg - hardening_->yield_stress(old.eps_p + dg);
+        dg += f / (3.0 * G_ + hardening_->slope(old.eps_p + dg));
+        if (std::abs(f) <= 1e-13 * sy) break;
+      }
+      do_plastic = std::isfinite(dg) && old.eps_p + dg >= 0.0;
+      if (!do_plastic) dg = 0.0;
+    }
+    if (do_plastic) {
+      plastic = true;
+      const D q_tr_d = 2.0 * G_ * sqrt(1.5 * dev2);
+      const double H = hardening_->slope(old.eps_p + dg);
+      const double f = q_tr - 3.0 * G_ * dg - hardening_->yield_stress(old.eps_p + dg);
+      // one Newton step in AD carries d(dgamma)/dF exactly
+      const D dg_d = dg + (q_tr_d - q_tr + f) / (3.0 * G_ + H);
+      factor = 1.0 - 3.0 * G_ * dg_d / q_tr_d;
+      eps_p_new = old.eps_p + dg;
+      dissipation += hardening_->yield_stress(eps_p_new) * std::max(dg, 0.0);
+    }
+  }
+
+  const D p = K_ * tr;
+  const D t11 = p + 2.0 * G_ * factor * d11;
+  const D t22 = p + 2.0 * G_ * factor * d22;
+  const D t33 = p + 2.0 * G_ * factor * d33;
+  const D t12 = 2.0 * G_ * factor * e12;
+
+  const D* t[4] = {&t11, &t12, &t22, &t33};
+  for (int a = 0; a < 4; ++a) {
+    out.tau[a] = t[a]->v;
+    for (int b = 0; b < 5; ++b) out.dtau_dF[a][b] = t[a]->d[b];
+    if (!std::isfinite(out.tau[a])) return false;
+  }
+  out.plastic = plastic;
+
+  // History: b_e = exp(2 eps_e), C_p^{-1} = F^{-1} b_e F^{-T}.
+  updated = old;
+  updated.eps_p = eps_p_new;
+  updated.dissipation = dissipation;
+  if (plastic) {
+    const double f = factor.v, trv = tr.v;
+    const double ee11 = trv / 3.0 + f * d11.v, ee22 = trv / 3.0 + f * d22.v;
+    const double ee33 = trv / 3.0 + f * d33.v, ee12 = f * e12.v;
+    double be11, be12, be22;
+    exp_sym2(2.0 * ee11, 2.0 * ee12, 2.0 * ee22, be11, be12, be22);
+    const double be33 = std::exp(2.0 * ee33);
+    // F^{-1} on the block
+    const double i11 = Fv[Fzz] / det2, i12 = -Fv[Frz] / det2, i21 = -Fv[Fzr] / det2, i22 = Fv[Frr] / det2;
+    const double A11 = i11 * be11 + i12 * be12, A12 = i11 * be12 + i12 * be22;
+    const double A21 = i21 * be11 + i22 * be12, A22 = i21 * be12 + i22 * be22;
+    updated.cp_inv[0] = A11 * i11 + A12 * i12;
+    updated.cp_inv[1] = A11 * i21 + A12 * i22;
+    updated.cp_inv[2] = A21 * i21 + A22 * i22;
+    updated.cp_inv[3] = be33 / (Fv[Ftt] * Fv[Ftt]);
+  }
+  return true;
+}
+
+}  // namespace greenbody::fem

@@ -1,0 +1,137 @@
+#include "fem/output.h"
+
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q_eulerian.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "common/errors.h"
+#include "fem/contact.h"
+#include "fem/kinematics.h"
+
+namespace greenbody::fem {
+
+using namespace dealii;
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw io::OutputError("cannot open '" + tmp + "' for writing: check that the output directory exists and is writable");
+    out << content;
+    out.flush();
+    if (!out) throw io::OutputError("writing '" + tmp + "' failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw io::OutputError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  }
+}
+
+void write_curve_csv(const std::string& path, const std::vector<CurvePoint>& curve) {
+  std::ostringstream s;
+  s << "h_m,F_N,a_m,phase,plastic_dissipation_J\n";
+  s.precision(10);
+  for (const auto& c : curve) s << c.h << ',' << c.F << ',' << c.a << ',' << c.phase << ',' << c.dissipation << '\n';
+  write_file_atomically(path, s.str());
+}
+
+void write_summary_json(const std::string& path, const Parameters& p, const RunSummary& r) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "{\n"
+    << "  \"radius_m\": " << p.geometry.radius << ",\n"
+    << "  \"material_model\": \"" << p.material.model << "\",\n"
+    << "  \"refinement\": \"" << p.geometry.refinement << "\",\n"
+    << "  \"h_max_m\": " << r.h_max << ",\n"
+    << "  \"F_max_N\": " << r.F_max << ",\n"
+    << "  \"a_max_m\": " << r.a_max << ",\n"
+    << "  \"residual_approach_m\": " << r.h_residual << ",\n"
+    << "  \"max_penetration_over_a\": " << r.max_penetration_over_a << ",\n"
+    << "  \"steps\": " << r.steps << ",\n"
+    << "  \"newton_iterations\": " << r.newton_iterations << ",\n"
+    << "  \"cutbacks\": " << r.cutbacks << ",\n"
+    << "  \"n_dofs\": " << r.n_dofs << ",\n"
+    << "  \"n_cells\": " << r.n_cells << ",\n"
+    << "  \"wall_time_s\": " << r.wall_time_s << "\n"
+    << "}\n";
+  write_file_atomically(path, s.str());
+}
+
+void AxisymmetricSolver::write_vtu(const std::string& dir, unsigned int index, double h) {
+  const unsigned int nc = tria_.n_active_cells();
+  Vector<double> s_rr(nc), s_zz(nc), s_tt(nc), s_rz(nc), s_vm(nc), eps_p(nc), p_c(nc);
+  const QGauss<2> qc(3);
+  FEValues<2> fv(mapping_, fe_, qc, update_values | update_gradients | update_quadrature_points | update_JxW_values);
+  const QGauss<1> qf(4);
+  FEFaceValues<2> ffv(mapping_, fe_, qf, update_values | update_quadrature_points);
+  std::vector<Vector<double>> fvals(qf.size(), Vector<double>(2));
+  CellKinematics kin;
+  const double E = 9.0 * material_->bulk_modulus() * material_->shear_modulus() /
+                   (3.0 * material_->bulk_modulus() + material_->shear_modulus());
+  for (const auto& cell : dof_.active_cell_iterators()) {
+    const unsigned int c = cell->active_cell_index();
+    fv.reinit(cell);
+    cell_kinematics(fv, u_, prm_.fbar && !material_->small_strain(), kin);
+    for (unsigned int q = 0; q < qc.size(); ++q) {
+      const AxiF& F = kin.F_bar[q];
+      const double J = det_axi(F);
+      History tmp;
+      Response r;
+      material_->update(F, hist_old_[c * qc.size() + q], tmp, r);
+      const double w = 1.0 / qc.size();
+      const double sr = r.tau[Trr] / J, sz = r.tau[Tzz] / J, st = r.tau[Ttt] / J, srz = r.tau[Trz] / J;
+      s_rr[c] += w * sr;
+      s_zz[c] += w * sz;
+      s_tt[c] += w * st;
+      s_rz[c] += w * srz;
+      s_vm[c] += w * std::sqrt(0.5 * ((sr - sz) * (sr - sz) + (sz - st) * (sz - st) + (st - sr) * (st - sr)) +
+                               3.0 * srz * srz);
+      eps_p[c] += w * hist_old_[c * qc.size() + q].eps_p;
+    }
+    for (unsigned int f = 0; f < cell->n_faces(); ++f) {
+      if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != 2) continue;
+      ffv.reinit(cell, f);
+      ffv.get_function_values(u_, fvals);
+      const double eps_n = prm_.contact.penalty * E / cell->face(f)->diameter();
+      for (unsigned int q = 0; q < qf.size(); ++q)
+        p_c[c] = std::max(p_c[c], penalty_contact(ffv.quadrature_point(q)[1] + fvals[q][1], eps_n).pressure);
+    }
+  }
+  MappingQEulerian<2, Vector<double>> moved(2, dof_, u_);
+  DataOut<2> out;
+  out.attach_dof_handler(dof_);
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
+      2, DataComponentInterpretation::component_is_part_of_vector);
+  out.add_data_vector(u_, std::vector<std::string>{"displacement_m", "displacement_m"},
+                      DataOut<2>::type_dof_data, interp);
+  out.add_data_vector(s_rr, "sigma_rr_Pa");
+  out.add_data_vector(s_zz, "sigma_zz_Pa");
+  out.add_data_vector(s_tt, "sigma_tt_Pa");
+  out.add_data_vector(s_rz, "sigma_rz_Pa");
+  out.add_data_vector(s_vm, "von_mises_Pa");
+  out.add_data_vector(eps_p, "equivalent_plastic_strain");
+  out.add_data_vector(p_c, "contact_pressure_nominal_Pa");
+  out.build_patches(moved, 2, DataOut<2>::curved_inner_cells);
+  char name[64];
+  std::snprintf(name, sizeof name, "solution-%04u.vtu", index);
+  std::ostringstream vtu;
+  out.write_vtu(vtu);
+  write_file_atomically(dir + "/" + name, vtu.str());
+  vtu_records_.emplace_back(h / prm_.geometry.radius, name);
+  std::ostringstream pvd;
+  DataOutBase::write_pvd_record(pvd, vtu_records_);
+  write_file_atomically(dir + "/solution.pvd", pvd.str());
+}
+
+}  // namespace greenbody::fem

@@ -1,0 +1,142 @@
+#pragma once
+// Axisymmetric (r-z) quasi-static finite-strain solver, total Lagrangian, Q2
+// displacements (full 3x3 Gauss; the hoop stretch 1 + u_r/r enters F; every
+// integral weighted by 2 pi r, so forces are full forces, never per radian).
+//
+// Structure after deal.II step-44 (parameter structs, Newton with a
+// one-line-per-iteration table, quadrature-point history) and step-42 (rigid
+// obstacle; here a penalty formulation, see fem/contact.h).
+//
+// Linear algebra: PETScWrappers::MPI::SparseMatrix / Vector, direct solve with
+// MUMPS (PETScWrappers::SparseDirectMUMPS). This version runs on one MPI rank
+// (the matrix and vectors are PETSc objects on MPI_COMM_WORLD, so going to a
+// distributed triangulation changes the ownership setup only).
+//
+// Loading: the loaded boundary (equator of the half granule, top of the
+// cylinder) moves by u_z = -h/2; h is the full approach.
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/vector.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fem/material/material.h"
+#include "fem/parameters.h"
+
+namespace greenbody::fem {
+
+// The load program could not continue (too many cutbacks).
+class SolverError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct CurvePoint {
+  double h = 0.0;               // full approach, m
+  double F = 0.0;               // full axial force, N (compression > 0)
+  double a = 0.0;               // contact radius (deformed), m
+  std::string phase;            // load | unload | reload
+  double dissipation = 0.0;     // accumulated plastic dissipation, J
+  double F_reaction = 0.0;      // reaction on the loaded boundary, N (check of F)
+  double max_penetration = 0.0; // m
+};
+
+struct RunSummary {
+  double h_max = 0.0, F_max = 0.0, h_residual = 0.0, a_max = 0.0;
+  double max_penetration_over_a = 0.0;
+  unsigned int steps = 0, newton_iterations = 0, cutbacks = 0, failed_steps = 0;
+  double wall_time_s = 0.0;
+  unsigned int n_dofs = 0, n_cells = 0;
+};
+
+class AxisymmetricSolver {
+ public:
+  explicit AxisymmetricSolver(const Parameters& p, std::shared_ptr<const Material> material = nullptr);
+  ~AxisymmetricSolver();
+
+  // Full load program of p.loading (load, unload to zero force, reload).
+  // Writes curve.csv / summary.json / VTU into p.output.directory if set.
+  void run();
+
+  // One equilibrium solve at full approach h starting from the last accepted
+  // state. On success the state is NOT yet accepted; call accept() or reject().
+  bool solve_at(double h);
+  void accept();
+  void reject();
+
+  // Quantities of the last successful solve_at().
+  double force() const { return F_contact_; }
+  double reaction_force() const { return F_reaction_; }
+  double contact_radius() const;
+  double max_penetration() const { return max_penetration_; }
+  double plastic_dissipation() const { return dissipation_; }
+  double accepted_h() const { return h_accepted_; }
+  // Deformed radius of the point (R, z_ref) on the lateral surface (cylinder).
+  double deformed_radius_at(double z_ref) const;
+  const std::vector<double>& last_residual_history() const { return residual_history_; }
+  unsigned int last_iterations() const { return last_iterations_; }
+
+  const std::vector<CurvePoint>& curve() const { return curve_; }
+  const RunSummary& summary() const { return summary_; }
+  unsigned int n_dofs() const;
+
+  void write_vtu(const std::string& directory, unsigned int index, double h);
+
+  // Consistency of the assembled tangent: at the last accepted state plus a
+  // perturbation of size `amplitude` (m, pseudo-random, free dofs only),
+  // compares K v with the central difference of the residual along v.
+  // Returns max |K v - FD| / max |K v| over the free dofs.
+  double tangent_fd_error(double amplitude, double step);
+
+ private:
+  struct AssemblyResult {
+    bool material_ok = true;
+    double residual_norm = 0.0;
+    unsigned int contact_changes = 0, n_active = 0, n_plastic = 0, plastic_changes = 0;
+  };
+  void setup_system();
+  void make_constraints(double increment_z);
+  AssemblyResult assemble(bool first_iteration);
+  void record(const std::string& phase);
+  bool advance_to(double h_target, const std::string& phase, bool stop_at_zero_force);
+  void log(const std::string& s) const;
+  double force_scale() const;
+
+  Parameters prm_;
+  std::shared_ptr<const Material> material_;
+  dealii::Triangulation<2> tria_;
+  dealii::FESystem<2> fe_;
+  dealii::DoFHandler<2> dof_;
+  dealii::MappingQ<2> mapping_;
+  dealii::AffineConstraints<double> constraints_hom_, constraints_inhom_;
+  dealii::PETScWrappers::MPI::SparseMatrix K_;
+  dealii::PETScWrappers::MPI::Vector rhs_, du_petsc_;
+  dealii::Vector<double> u_, u_accepted_, residual_hom_;
+  std::vector<bool> loaded_z_dof_;
+  std::vector<History> hist_old_, hist_new_;
+  std::vector<char> active_, active_accepted_;  // per contact quadrature point
+  std::vector<char> plastic_;                   // per cell quadrature point, last assembly
+  std::vector<unsigned char> flips_;            // status flips in the current step
+  unsigned int newton_iteration_ = 0;
+  double h_accepted_ = 0.0, h_trial_ = 0.0;
+  dealii::Vector<double> du_last_;  // last accepted increment (predictor)
+  double dh_last_ = 0.0;
+  double F_contact_ = 0.0, F_reaction_ = 0.0, max_penetration_ = 0.0, dissipation_ = 0.0;
+  double F_contact_acc_ = 0.0;
+  std::vector<double> residual_history_;
+  unsigned int last_iterations_ = 0;
+  std::vector<CurvePoint> curve_;
+  RunSummary summary_;
+  unsigned int vtu_count_ = 0;
+  std::vector<std::pair<double, std::string>> vtu_records_;
+};
+
+}  // namespace greenbody::fem

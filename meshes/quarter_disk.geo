@@ -1,0 +1,56 @@
+// Half granule of the axisymmetric (r-z) contact model: quarter disk of
+// radius R centred at (0, R); r = x >= 0, 0 <= z = y <= R. The contact pole is
+// the origin, the rigid plane z = 0 lies below it, the equator z = R is the
+// loaded cut plane (u_z = -h/2). Same topology as fem/mesh.cpp builds in
+// deal.II (coarse 3-quad quarter disk + refinement towards the pole), so
+// either source gives the same model:
+//   gmsh -2 -setnumber R 50e-6 -setnumber level 2 quarter_disk.geo -o quarter_disk.msh
+// Physical groups: "axis" (1), "equator" (2), "arc" (3, contact candidate),
+// "granule" (10). Named refinement levels (-setnumber level N):
+//   0 coarse, 1 medium, 2 fine, 3 very_fine, 4 ultra_fine
+// = element size at the pole  h_pole = 0.09 R / 2^level, growing to
+// h_far = 0.18 R / 2^(level/2) beyond the contact zone (distance 0.75 R).
+If (!Exists(R))
+  R = 50e-6;
+EndIf
+If (!Exists(level))
+  level = 1;
+EndIf
+h_pole = 0.09 * R / 2^level;
+h_far = 0.18 * R / 2^(level / 2);
+
+Point(1) = {0, R, 0, h_far};        // centre C
+Point(2) = {0, 0, 0, h_pole};       // pole P
+Point(3) = {R, R, 0, h_far};        // equator edge E
+Point(4) = {R / Sqrt(2), R - R / Sqrt(2), 0, h_far};  // arc midpoint M
+
+Line(1) = {1, 2};                   // axis
+Circle(2) = {2, 1, 4};              // arc pole -> M
+Circle(3) = {4, 1, 3};              // arc M -> equator
+Line(4) = {3, 1};                   // equator
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+
+// grade from the pole: fine inside the contact zone (0.75 R), coarse beyond
+Field[1] = Distance;
+Field[1].PointsList = {2};
+Field[2] = Threshold;
+Field[2].InField = 1;
+Field[2].SizeMin = h_pole;
+Field[2].SizeMax = h_far;
+Field[2].DistMin = 0.1 * R;
+Field[2].DistMax = 0.75 * R;
+Background Field = 2;
+Mesh.MeshSizeExtendFromBoundary = 0;
+Mesh.MeshSizeFromPoints = 0;
+
+// quadrilaterals (Frontal-Delaunay + recombination; algorithm 8 crashes gmsh
+// 4.x on this geometry), second order (the solver uses Q2 on a curved boundary)
+Mesh.RecombineAll = 1;
+Mesh.Algorithm = 6;
+Mesh.ElementOrder = 2;
+
+Physical Curve("axis", 1) = {1};
+Physical Curve("equator", 2) = {4};
+Physical Curve("arc", 3) = {2, 3};
+Physical Surface("granule", 10) = {1};

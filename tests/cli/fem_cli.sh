@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# usage: fem_cli.sh GREENBODY_FEM SCRATCH_DIR SOURCE_DIR
+set -u
+fem=$1
+scratch=$2
+src=$3
+source "$src/tests/cli/cli_lib.sh"
+rm -rf "$scratch" && mkdir -p "$scratch"
+cd "$scratch"
+
+expect 0 "--help" "--print-defaults|--set|--out" -- "$fem" --help
+expect 0 "--version names tool and revision" "greenbody-fem|git" -- "$fem" --version
+expect 0 "--print-defaults documents every table" "[geometry]|[material]|[contact]|[loading]|h_max_over_R" -- "$fem" --print-defaults
+"$fem" --print-defaults > defaults.toml
+expect 0 "the documented defaults load back" "" -- "$fem" defaults.toml --dry-run --out d1
+expect 0 "the effective configuration loads back" "" -- "$fem" d1/effective_case.toml --dry-run --out d2
+printf '[material]\nyoung_modulus_Pa = 1e9\n' > unknown.toml
+expect 2 "unknown key: file:line, key, suggestion" "unknown.toml:2|material.young_modulus_Pa|youngs_modulus_Pa" -- \
+  "$fem" unknown.toml --dry-run --out bad1
+expect 2 "out of range" "loading.h_max_over_R|0.6" -- "$fem" --set loading.h_max_over_R=0.9 --dry-run --out bad2
+expect 2 "friction on the frictionless symmetry plane" "contact.friction|plate" -- \
+  "$fem" --set contact.friction=0.3 --dry-run --out bad3
+expect 2 "a hardening table that does not start at 0" "hardening_table_eps_p" -- \
+  "$fem" --set material.hardening=table --set "material.hardening_table_eps_p=[0.1, 0.2]" \
+  --set "material.hardening_table_sigma_Pa=[5e6, 6e6]" --dry-run --out bad4
+echo "a file" > not_a_dir
+expect 3 "--out under a regular file" "not_a_dir" -- "$fem" --dry-run --out not_a_dir/x
+finish
