@@ -284,7 +284,8 @@ TEST_F(LawFileTest, InvalidLawIsNotWritten) {
 
 // The file explains itself to someone who has only h5dump.
 TEST_F(LawFileTest, H5dumpHeaderShowsUnitsAndSchemaVersion) {
-  if (std::system("command -v h5dump > /dev/null 2>&1") != 0) GTEST_SKIP() << "h5dump not on PATH";
+  // hdf5-tools is a dependency (scripts/install-deps.sh): its absence is a failure, not a skip.
+  ASSERT_EQ(std::system("command -v h5dump > /dev/null 2>&1"), 0) << "h5dump not on PATH: run scripts/install-deps.sh";
   io::write_law_file(file_, full_law());
   const std::string command = "h5dump -H '" + file_.string() + "'";
   FILE* pipe = popen(command.c_str(), "r");
