@@ -83,6 +83,7 @@ if(GREENBODY_WITH_FEM)
     endif()
   endforeach()
 endif()
+add_subdirectory(pipeline)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,6 +1,7 @@
 # The two commands of README.md, and the steps they are made of.
 #   make demo   install, build, run the bundled example, write its plots
-#   make test   install, build, run the whole test suite, then fuzz every reader
+#   make test   install, build, run the whole test suite, again under ASan/UBSan
+#               (deal.II-free part), then fuzz every reader
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
@@ -18,14 +19,20 @@ build: configure
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+	$(MAKE) sanitize
 	$(MAKE) fuzz
 
 demo: build
 	bash scripts/demo.sh $(BUILD) out/demo
 
-# The suite under AddressSanitizer + UndefinedBehaviorSanitizer.
-sanitize:
-	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DGREENBODY_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+# The deal.II-free part of the suite (common, dem and their command-line
+# tests) under AddressSanitizer + UndefinedBehaviorSanitizer. fem/calibrate are
+# left out: deal.II, PETSc and Open MPI are not built with the sanitizers and
+# report their own allocations.
+sanitize: deps
+	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGREENBODY_SANITIZE=ON -DGREENBODY_WITH_FEM=OFF
+	cmake --build build-sanitize -j$(JOBS)
+	ctest --test-dir build-sanitize --output-on-failure -j$(JOBS)
 
 # Every reader (TOML, CSV, HDF5) under libFuzzer + ASan/UBSan, FUZZ_SECONDS each.
 FUZZ_SECONDS ?= 30

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -82,6 +83,11 @@ std::vector<std::filesystem::path> FemRunner::run(const std::vector<std::vector<
 
   std::map<pid_t, const Pending*> running;
   std::string failures;
+  std::size_t finished = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options_.progress && !jobs.empty())
+    std::printf("fe: %zu runs, %zu cached, %zu to run on %d processes\n", jobs.size(), jobs.size() - pending.size(),
+                pending.size(), options_.jobs);
   const auto reap_one = [&] {
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, 0);
@@ -96,6 +102,13 @@ std::vector<std::filesystem::path> FemRunner::run(const std::vector<std::vector<
                   (WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
                                      : "signal " + std::to_string(WTERMSIG(status))) +
                   "); last lines of " + (p.dir / "fem.log").string() + ":\n" + tail_of(p.dir / "fem.log", 12);
+    ++finished;
+    if (options_.progress) {
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("fe: run %zu/%zu %s %s (%.1f s)\n", finished, pending.size(), ok ? "finished" : "FAILED",
+                  p.dir.filename().string().substr(0, 12).c_str(), t);
+      std::fflush(stdout);
+    }
   };
   for (const Pending& p : pending) {
     while (static_cast<int>(running.size()) >= options_.jobs) reap_one();

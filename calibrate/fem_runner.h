@@ -19,6 +19,7 @@ struct FemRunnerOptions {
   std::filesystem::path base_case;          // optional fem case file all runs start from
   std::vector<std::string> base_overrides;  // table.key=value for every run (mesh level, friction, ...)
   int jobs = 2;
+  bool progress = false;                    // a line per finished run (long batches)
 };
 
 

@@ -15,6 +15,20 @@ const std::vector<std::string>& law_branches() {
   return names;
 }
 
+namespace {
+// The FE run is a granule pair flattened against its symmetry plane: an equal
+// pair of the run's radius, driven through the run's approach history. Masses
+// do not matter without damping.
+std::vector<dem::LawTestRecord> drive(const dem::ContactLaw& law, const io::FeRun& run) {
+  const dem::ContactPair pair = dem::ContactPair::particles(run.radius_m, run.radius_m, 1.0, 1.0, 0.0);
+  dem::LoadProgram program;
+  program.approach = run.h_m;
+  program.tangential_displacement.assign(run.h_m.size(), 0.0);
+  program.steps_per_segment = 1;
+  return dem::run_law_test(law, pair, program);
+}
+}  // namespace
+
 bool CheckReport::passed() const {
   return std::all_of(rows.begin(), rows.end(), [](const BranchResidual& r) { return r.passed(); });
 }
@@ -43,18 +57,16 @@ CheckReport check_law(const io::LawFile& file, const std::vector<double>& overri
     if (b < override_tolerance.size() && !std::isnan(override_tolerance[b])) tolerance[b] = override_tolerance[b];
   }
   const dem::ContactLaw law(dem::TabulatedNormal(file.tables), dem::DampingParameters{1.0});
+  double hr_tolerance = NAN;
+  if (const auto it = std::find(file.fit.branches.begin(), file.fit.branches.end(), residual_approach_branch);
+      it != file.fit.branches.end())
+    hr_tolerance = file.fit.tolerance[it - file.fit.branches.begin()];
+  if (override_tolerance.size() > names.size() && !std::isnan(override_tolerance[names.size()]))
+    hr_tolerance = override_tolerance[names.size()];
 
   CheckReport report;
   for (const auto& [name, run] : file.fe_runs) {
-    // The FE run is a granule pair flattened against its symmetry plane: an
-    // equal pair of the run's radius. Masses do not matter without damping.
-    const dem::ContactPair pair = dem::ContactPair::particles(run.radius_m, run.radius_m, 1.0, 1.0, 0.0);
-    dem::LoadProgram program;
-    program.approach = run.h_m;
-    program.tangential_displacement.assign(run.h_m.size(), 0.0);
-    program.steps_per_segment = 1;
-    const auto records = dem::run_law_test(law, pair, program);
-
+    const auto records = drive(law, run);
     double F_max = 0;
     for (const double F : run.F_N) F_max = std::max(F_max, std::abs(F));
     std::vector<double> sum(names.size(), 0.0);
@@ -78,8 +90,29 @@ CheckReport check_law(const io::LawFile& file, const std::vector<double>& overri
                              " samples on it); give one with --tolerance-" + names[b]);
       report.rows.push_back(r);
     }
+    // Residual approach: where the FE unloading reached zero force (fem stops there, within 1e-4 h_max).
+    const std::size_t last = run.h_m.size() - 1;
+    if (!std::isnan(hr_tolerance) && run.phase[last] == static_cast<int>(io::FePhase::unload) &&
+        run.F_N[last] <= 1e-3 * F_max) {
+      double h_max = 0;
+      for (std::size_t i = 0; i < run.h_m.size(); ++i) h_max = std::max(h_max, run.h_m[i]);
+      BranchResidual r;
+      r.run = name;
+      r.branch = residual_approach_branch;
+      r.samples = 1;
+      r.rms = h_max > 0 ? std::abs(records[last].residual_approach - run.h_m[last]) / h_max : 0.0;
+      r.tolerance = hr_tolerance;
+      report.rows.push_back(r);
+    }
   }
   return report;
+}
+
+std::vector<double> law_forces(const io::LawFile& file, const io::FeRun& run) {
+  const dem::ContactLaw law(dem::TabulatedNormal(file.tables), dem::DampingParameters{1.0});
+  std::vector<double> F;
+  for (const auto& r : drive(law, run)) F.push_back(r.response.normal_force);
+  return F;
 }
 
 }  // namespace greenbody::calibrate

@@ -12,10 +12,15 @@ namespace greenbody::calibrate {
 // Branch names of the residual table, in FePhase order.
 const std::vector<std::string>& law_branches();
 
+// Beside the force branches, a run that unloaded to zero force is checked on
+// its residual approach, |h_r,law - h_r,FE| / h_max, when /fit/branches has
+// this entry (files of `greenbody-calibrate law`).
+inline constexpr const char* residual_approach_branch = "residual_approach";
+
 struct BranchResidual {
   std::string run, branch;
   int samples = 0;
-  double rms = 0;        // RMS(F_law - F_FE) / max |F_FE| of the run
+  double rms = 0;        // RMS(F_law - F_FE) / max |F_FE| of the run (residual_approach: |dh_r|/h_max)
   double tolerance = 0;
   bool passed() const { return samples == 0 || rms <= tolerance; }
 };
@@ -29,7 +34,11 @@ struct CheckReport {
 // Drives the tabulated law of `law` through every /fe_runs/<name> approach
 // history (equal pair of the run's radius, no shear) and compares the normal
 // force per phase. Tolerances come from /fit/tolerance, unless a branch is in
-// `tolerance_override` (same order as law_branches(); NaN = use the file's).
+// `tolerance_override` (same order as law_branches(), then residual_approach;
+// NaN = use the file's).
 CheckReport check_law(const io::LawFile& law, const std::vector<double>& tolerance_override = {});
+
+// The law's normal force at every sample of `run` (the history check_law drives).
+std::vector<double> law_forces(const io::LawFile& law, const io::FeRun& run);
 
 }  // namespace greenbody::calibrate

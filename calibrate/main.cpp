@@ -1,19 +1,36 @@
 // greenbody-calibrate: fits of the granule material and of the contact law,
 // and the check CI runs on a law file. A thin shell over greenbody_calibrate.
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 
+#include "calibrate/cli/law_command.h"
 #include "calibrate/cli/material_command.h"
 #include "calibrate/law_check.h"
 #include "common/cli.h"
 #include "common/law_file.h"
 
+namespace {
+// A path given on the command line is relative to the working directory, also
+// when a case file (whose own paths are relative to its folder) is given.
+std::string quoted_absolute(const std::string& file) {
+  return "\"" + std::filesystem::absolute(file).string() + "\"";
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace greenbody;
-  CLI::App app{"greenbody calibration: identify the granule material from plate tests; check a contact_law.h5 "
-               "against its FE runs (the law fit follows)",
+  // Ceres logs through glog; without this every run starts with
+  // "WARNING: Logging before InitGoogleLogging() is written to STDERR".
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_WARNING;
+
+  CLI::App app{"greenbody calibration: identify the granule material from plate tests, fit the contact law to FE "
+               "granule-pair runs, check a contact_law.h5 against its FE runs",
                "greenbody-calibrate"};
   app.require_subcommand(1);
 
@@ -26,24 +43,70 @@ int main(int argc, char** argv) {
   cli::add_case_options(*material, material_options, material_schema);
   material->add_option("--tests", tests_file, "plate tests CSV (same as --set tests.plate_tests=FILE)");
 
+  // law and all share the inputs of the law step.
+  std::string material_file, pulloff_file, fractures_file;
+  const auto add_law_inputs = [&](CLI::App& sub, cli::CaseOptions& options) {
+    sub.add_option("--case", options.case_file, "case file (same as the positional argument)");
+    sub.add_option("--pulloff", pulloff_file, "pull-off tests CSV: identifies the bond strength (inputs.pulloff)");
+    sub.add_option("--fractures", fractures_file, "fracture tests CSV: the Weibull fracture threshold (inputs.fractures)");
+  };
+  const config::Schema law_schema = calibrate::law_schema();
+  cli::CaseOptions law_options;
+  auto* law = app.add_subcommand("law", "Fit the tabulated contact law to FE granule-pair runs over a grid of h_max/R "
+                                        "(with the bond strength and the fracture threshold when their tests are "
+                                        "given); writes contact_law.h5 and law_fit_curves.csv");
+  cli::add_case_options(*law, law_options, law_schema);
+  law->add_option("--material", material_file, "material.toml of `greenbody-calibrate material` (inputs.material)");
+  add_law_inputs(*law, law_options);
+
+  const config::Schema all_schema = calibrate::all_schema();
+  cli::CaseOptions all_options;
+  auto* all = app.add_subcommand("all", "material, then law, into OUT/material and OUT/law; resumable (FE runs are "
+                                        "cached by their inputs in OUT/fe_runs, a finished step with unchanged "
+                                        "inputs is skipped)");
+  cli::add_case_options(*all, all_options, all_schema);
+  all->add_option("--tests", tests_file, "plate tests CSV (tests.plate_tests)");
+  add_law_inputs(*all, all_options);
+
   std::filesystem::path law_file;
-  std::vector<double> tolerance(calibrate::law_branches().size(), NAN);
+  // One per force branch, then the residual approach (check_law's order).
+  std::vector<double> tolerance(calibrate::law_branches().size() + 1, NAN);
   auto* check = app.add_subcommand("check", "Re-evaluate the stored law against the stored FE curves; exit 1 when "
                                             "a residual exceeds its tolerance");
   check->add_option("file", law_file, "contact_law.h5")->required();
-  for (std::size_t b = 0; b < tolerance.size(); ++b) {
+  for (std::size_t b = 0; b < calibrate::law_branches().size(); ++b) {
     const auto& name = calibrate::law_branches()[b];
     check->add_option("--tolerance-" + name, tolerance[b],
                       "largest acceptable RMS(F_law - F_FE)/F_max on the " + name + " branch (default: /fit/tolerance)")
         ->check(CLI::PositiveNumber);
   }
+  check->add_option(std::string("--tolerance-") + calibrate::residual_approach_branch, tolerance.back(),
+                    "largest acceptable |h_r,law - h_r,FE|/h_max (default: /fit/tolerance)")
+      ->check(CLI::PositiveNumber);
 
   return cli::run_tool(app, argc, argv, [&] {
+    const auto self = std::filesystem::canonical("/proc/self/exe").string();
+    const auto command = cli::command_line(argc, argv);
+    const auto add_inputs = [&](cli::CaseOptions& options) {
+      if (!material_file.empty()) options.overrides.push_back("inputs.material=" + quoted_absolute(material_file));
+      if (!pulloff_file.empty()) options.overrides.push_back("inputs.pulloff=" + quoted_absolute(pulloff_file));
+      if (!fractures_file.empty()) options.overrides.push_back("inputs.fractures=" + quoted_absolute(fractures_file));
+      if (!tests_file.empty()) options.overrides.push_back("tests.plate_tests=" + quoted_absolute(tests_file));
+    };
     if (material->parsed()) {
       if (!tests_file.empty()) material_options.overrides.push_back("tests.plate_tests=\"" + tests_file + "\"");
       const auto c = cli::load_case(material_options, material_schema);
-      const auto self = std::filesystem::canonical("/proc/self/exe").string();
-      return calibrate::run_material(c, io::OutputDir(material_options.out_dir), cli::command_line(argc, argv), self);
+      return calibrate::run_material(c, io::OutputDir(material_options.out_dir), command, self);
+    }
+    if (law->parsed()) {
+      add_inputs(law_options);
+      const auto c = cli::load_case(law_options, law_schema);
+      return calibrate::run_law(c, io::OutputDir(law_options.out_dir), command, self);
+    }
+    if (all->parsed()) {
+      add_inputs(all_options);
+      const auto c = cli::load_case(all_options, all_schema);
+      return calibrate::run_all(c, io::OutputDir(all_options.out_dir), command, self);
     }
     const io::LawFile file = io::read_law_file(law_file);
     const auto report = calibrate::check_law(file, tolerance);

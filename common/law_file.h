@@ -25,7 +25,13 @@
 //                           rms[r][b] (relative), tolerance[b]
 //   /fracture               attrs: criterion, weibull_modulus, scale (in
 //                           scale_units: "N" or "Pa"), scale_units,
-//                           reference_diameter_m, size_exponent
+//                           reference_diameter_m, size_exponent: a granule of
+//                           diameter D fails with probability
+//                           1 - exp(-(c/scale(D))^weibull_modulus) at criterion
+//                           value c, scale(D) = scale (D/reference_diameter_m)^size_exponent
+//                           (volume scaling: size_exponent = -3/weibull_modulus).
+//                           Their standard errors and covariance, when fitted,
+//                           are /parameters "weibull_modulus", "weibull_scale_<unit>".
 //
 // What the reader accepts (and write_law_file() checks by reading its
 // temporary file back before publishing it):
@@ -110,7 +116,7 @@ struct FitReport {
 };
 
 struct FractureModel {
-  std::string criterion;           // e.g. "max_contact_force", "love_weber_mean_stress", "" = none
+  std::string criterion;           // e.g. "equatorial_mean_axial_stress" (F/(pi R^2)), "" = none
   double weibull_modulus = 0;
   double scale = 0;
   std::string scale_units;         // "N" or "Pa"

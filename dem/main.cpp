@@ -2,14 +2,19 @@
 // compaction and crushing. A thin shell over the greenbody_dem library.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include "common/cli.h"
+#include "common/errors.h"
 #include "dem/cli/bench_compact.h"
 #include "dem/cli/commands.h"
+#include "dem/law/law_case.h"
+#include "dem/stages/crush.h"
 #include "dem/stages/die_compaction.h"
 
 int main(int argc, char** argv) {
   using namespace greenbody;
-  CLI::App app{"greenbody DEM: contact law tester and tables, die compaction in stages (crushing follows)",
+  CLI::App app{"greenbody DEM: contact law tester and tables, die compaction in stages, crushing of the compact",
                "greenbody-dem"};
   app.require_subcommand(1);
 
@@ -36,12 +41,48 @@ int main(int argc, char** argv) {
   auto* compact = app.add_subcommand("compact", "Die compaction in stages (fill, compact, unload, eject); writes "
                                                 "compaction.csv, summary.json, effective_case.toml");
   cli::add_case_options(*compact, compact_options, compact_schema);
+  // Run control (not part of the case: it does not change the result).
+  dem::RunControl compact_control;
+  compact->add_flag("--resume", compact_control.resume, "continue from DIR/state/last.ckpt (bitwise the same result)");
+  compact->add_option("--stop-after-steps", compact_control.stop_after_steps,
+                      "write a checkpoint and stop at this step (continue with --resume)");
+  bool compact_dry_run = false;
+  compact->add_flag("--dry-run", compact_dry_run, "validate the case (and its law) and stop");
+
+  const config::Schema crush_schema = dem::crush_schema();
+  cli::CaseOptions crush_options;
+  std::string crush_from;
+  dem::RunControl crush_control;
+  auto* crush = app.add_subcommand("crush", "Crush the ejected compact of --from between two platens (axial or "
+                                            "diametral) with granule fracture; writes crush_<direction>.csv, "
+                                            "summary.json");
+  cli::add_case_options(*crush, crush_options, crush_schema);
+  crush->add_option("--from", crush_from, "the --out directory of a finished greenbody-dem compact run");
+  crush->add_flag("--resume", crush_control.resume, "continue from DIR/state/last.ckpt");
+  crush->add_option("--stop-after-steps", crush_control.stop_after_steps,
+                    "write a checkpoint and stop at this step (continue with --resume)");
+  bool crush_dry_run = false;
+  crush->add_flag("--dry-run", crush_dry_run, "validate the case and stop");
 
   return cli::run_tool(app, argc, argv, [&] {
     const std::string command = cli::command_line(argc, argv);
     if (compact->parsed()) {
       const auto c = cli::load_case(compact_options, compact_schema);
-      return dem::run_compact(c, io::OutputDir(compact_options.out_dir), command);
+      if (compact_dry_run) {
+        dem::make_contact_law(c);
+        std::printf("compact: case valid (sha256 %s)\n", c.sha256().c_str());
+        return 0;
+      }
+      return dem::run_compact(c, io::OutputDir(compact_options.out_dir), command, compact_control);
+    }
+    if (crush->parsed()) {
+      const auto c = cli::load_case(crush_options, crush_schema);
+      if (crush_dry_run) {
+        std::printf("crush: case valid (sha256 %s)\n", c.sha256().c_str());
+        return 0;
+      }
+      if (crush_from.empty()) throw io::InputError("crush: --from COMPACT_DIR is required (the --out of a compact run)");
+      return dem::run_crush_command(c, crush_from, io::OutputDir(crush_options.out_dir), command, crush_control);
     }
     if (bench->parsed()) {
       const auto c = cli::load_case(bench_options, bench_schema);

@@ -22,8 +22,10 @@ config::Schema case_schema() {
       .real("cylinder_height_m", d.geometry.cylinder_height, "m", "full height H of the cylinder (mesh = cylinder)",
             Range::above(0));
   s.table("material", "The granule material (a material.toml from greenbody-calibrate material fits here)")
-      .string("model", d.material.model, "elastic: Hencky hyperelastic; j2: finite-strain J2 plasticity",
-              {"elastic", "j2"})
+      .string("model", d.material.model,
+              "elastic: Hencky hyperelastic; j2: finite-strain J2 plasticity; deshpande_fleck: porous granule "
+              "(pressure-dependent, densifying; yield_stress_Pa and hardening give its uniaxial curve Y)",
+              {"elastic", "j2", "deshpande_fleck"})
       .real("youngs_modulus_Pa", d.material.youngs_modulus_Pa, "Pa", "Young's modulus E", Range::above(0))
       .real("poisson_ratio", d.material.poisson_ratio, "", "Poisson's ratio", Range{-1.0, 0.5, true, true})
       .real("yield_stress_Pa", d.material.yield_stress_Pa, "Pa", "initial yield stress sigma_y0", Range::above(0))
@@ -37,13 +39,23 @@ config::Schema case_schema() {
       .real_list("hardening_table_eps_p", d.material.table_eps_p, "",
                  "equivalent plastic strains of the table (hardening = table), ascending from 0", Range::at_least(0))
       .real_list("hardening_table_sigma_Pa", d.material.table_sigma_Pa, "Pa",
-                 "yield stresses at hardening_table_eps_p", Range::above(0));
+                 "yield stresses at hardening_table_eps_p", Range::above(0))
+      // --- porous granule (model = deshpande_fleck; issue 4 part 2) ---
+      .real("yield_surface_alpha", d.material.yield_surface_alpha, "",
+            "Deshpande-Fleck alpha: hydrostatic/uniaxial yield p_c/Y = sqrt(1 + (alpha/3)^2)/alpha (0: J2)",
+            Range::between(0.0, 100.0))
+      .real("initial_relative_density", d.material.initial_relative_density, "",
+            "relative density D0 of the virgin granule (deshpande_fleck)", Range{0.0, 1.0, true, false});
+  // --- end porous granule ---
   s.table("contact", "The rigid flat the granule is pressed against")
       .string("kind", d.contact.kind,
               "granule_pair: frictionless symmetry plane of two equal granules; plate: the plate test",
               {"granule_pair", "plate"})
       .real("friction", d.contact.friction, "", "Coulomb friction at the plate (kind = plate)", Range::at_least(0))
       .real("penalty", d.contact.penalty, "", "penalty stiffness, in units of E / (contact face length)",
+            Range::above(0))
+      .real("tangential_penalty", d.contact.tangential_penalty, "",
+            "stick stiffness of the regularised Coulomb friction, in units of E / (contact face length)",
             Range::above(0));
   s.table("loading", "The load program: approach-controlled loading to h_max, unloading to zero force")
       .real("h_max_over_R", d.loading.h_max_over_R, "", "largest full approach h_max / R", Range{0.0, 0.6, true, false})
@@ -86,9 +98,12 @@ Parameters parameters_from_case(const config::Case& c) {
   p.material.hardening_exponent = c.real("material.hardening_exponent");
   p.material.table_eps_p = c.real_list("material.hardening_table_eps_p");
   p.material.table_sigma_Pa = c.real_list("material.hardening_table_sigma_Pa");
+  p.material.yield_surface_alpha = c.real("material.yield_surface_alpha");            // porous granule
+  p.material.initial_relative_density = c.real("material.initial_relative_density");  // porous granule
   p.contact.kind = c.string("contact.kind");
   p.contact.friction = c.real("contact.friction");
   p.contact.penalty = c.real("contact.penalty");
+  p.contact.tangential_penalty = c.real("contact.tangential_penalty");
   p.loading.h_max_over_R = c.real("loading.h_max_over_R");
   p.loading.load_steps = static_cast<unsigned>(c.integer("loading.load_steps"));
   p.loading.unload = c.boolean("loading.unload");

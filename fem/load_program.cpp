@@ -16,7 +16,9 @@ void AxisymmetricSolver::record(const std::string& phase) {
   c.h = h_accepted_;
   c.F = F_contact_;
   if (prm_.geometry.geometry == "cylinder") c.F = F_reaction_;
-  c.a = contact_radius();
+  // a = 0 once no contact point carries pressure (the interpolated zero
+  // crossing of the gap can sit at a flattened surface at z ~ 0 then)
+  c.a = F_contact_ > 0.0 || prm_.geometry.geometry == "cylinder" ? contact_radius() : 0.0;
   c.phase = phase;
   c.dissipation = dissipation_;
   c.F_reaction = F_reaction_;
@@ -29,6 +31,7 @@ void AxisymmetricSolver::record(const std::string& phase) {
   summary_.h_max = std::max(summary_.h_max, c.h);
   summary_.F_max = std::max(summary_.F_max, c.F);
   summary_.a_max = std::max(summary_.a_max, c.a);
+  summary_.max_penetration = std::max(summary_.max_penetration, c.max_penetration);
   if (c.a > 0) summary_.max_penetration_over_a = std::max(summary_.max_penetration_over_a, c.max_penetration / c.a);
   const unsigned int every = prm_.output.vtu_every;
   if (!prm_.output.directory.empty() && every > 0 && curve_.size() % every == 0)
@@ -37,57 +40,87 @@ void AxisymmetricSolver::record(const std::string& phase) {
 
 // Sub-steps from the accepted h to h_target. On failure the step is halved
 // (cutback); more than max_cutbacks consecutive halvings throw SolverError.
-// stop_at_zero_force (unloading): a step that loses contact entirely is
-// refined until it brackets the zero-force point within 1e-4 h_max, and the
-// program stops there (returns false = stopped early).
+// stop_at_zero_force (unloading): a step that loses contact entirely is not a
+// failure but brackets the release point h_r between the last accepted h
+// (F > 0) and the trial (F = 0). The bracket is closed to release_tolerance()
+// by a safeguarded secant on F^(2/3), which is linear in h at a Hertzian
+// release (F ~ (h - h_r)^(3/2)), so one or two solves usually suffice; the
+// first contact-free state is accepted and the program stops there (returns
+// false = stopped early).
+double AxisymmetricSolver::release_tolerance() const {
+  return 1e-5 * std::max(prm_.loading.h_max_over_R * prm_.geometry.radius, 1e-12);
+}
+
+double AxisymmetricSolver::next_release_trial(double h_released) const {
+  const double h_a = h_accepted_, w = h_a - h_released, tol = release_tolerance();
+  double estimate = 0.5 * (h_a + h_released);  // bisection unless the secant is usable
+  if (F_contact_acc_ > 0.0 && F_contact_previous_ > F_contact_acc_ && h_previous_ > h_a) {
+    const double g_a = std::cbrt(F_contact_acc_ * F_contact_acc_);
+    const double g_p = std::cbrt(F_contact_previous_ * F_contact_previous_);
+    const double root = h_a - g_a * (h_previous_ - h_a) / (g_p - g_a);
+    if (root > h_released && root < h_a) estimate = root;
+  }
+  // Aim just past the estimate: below it when the accepted state is already
+  // within the tolerance of it (then the trial separates and ends the search),
+  // else just above (the trial stays in contact and becomes the new h_a).
+  double trial = h_a - estimate < 0.5 * tol ? estimate - 0.4 * tol : estimate + 0.4 * tol;
+  trial = std::clamp(trial, h_released + 0.05 * w, h_a - std::min(0.05 * w, 0.9 * tol));
+  return trial;
+}
+
 bool AxisymmetricSolver::advance_to(double h_target, const std::string& phase, bool stop_at_zero_force) {
   const double R = prm_.geometry.radius;
-  const double h_tol = 1e-4 * std::max(prm_.loading.h_max_over_R * R, 1e-12);
   double dh = std::abs(h_target - h_accepted_);
+  double h_released = -1.0;  // >= 0: a contact-free trial below h_accepted_ (release bracket)
   unsigned int cutbacks = 0;
   char line[400];
   while (std::abs(h_target - h_accepted_) > 1e-14 * R) {
     const double dir = h_target > h_accepted_ ? 1.0 : -1.0;
     const double remaining = std::abs(h_target - h_accepted_);
     const double step = std::min(dh, remaining);
-    const double h = h_accepted_ + dir * step;
+    double h = h_accepted_ + dir * step;
+    if (h_released >= 0.0 && dir < 0.0 && (cutbacks == 0 || h <= h_released)) h = next_release_trial(h_released);
     std::snprintf(line, sizeof line, "  step %u (%s) h/R = %.6f -> %.6f\n", summary_.steps + 1, phase.c_str(),
                   h_accepted_ / R, h / R);
     log(line);
     const bool ok = solve_at(h);
     if (ok && stop_at_zero_force && F_contact_ <= 0.0 && h_accepted_ > 0.0) {
-      if (step > h_tol) {  // overshot the point of separation: refine, not a failure
+      summary_.newton_iterations += last_iterations_;
+      if (h_accepted_ - h > release_tolerance()) {  // overshot the release point: close the bracket
         reject();
-        dh = 0.5 * step;
+        h_released = h;
+        ++summary_.release_solves;
         continue;
       }
-      summary_.newton_iterations += last_iterations_;
       ++summary_.steps;
       accept();
       return false;
     }
     if (ok) {
+      const double taken = std::abs(h - h_accepted_);
       summary_.newton_iterations += last_iterations_;
       ++summary_.steps;
       accept();
       cutbacks = 0;
-      if (last_iterations_ <= 6) dh = std::min(1.5 * step, std::abs(h_target - h_accepted_) + step);
+      if (last_iterations_ <= 6) dh = std::min(1.5 * taken, std::abs(h_target - h_accepted_) + taken);
+      else dh = taken;
       continue;
     }
     reject();
     ++summary_.failed_steps;
     ++summary_.cutbacks;
+    const double trial_step = std::abs(h - h_accepted_);
     const double dh_min = 1e-6 * std::max(prm_.loading.h_max_over_R * R, std::abs(h_target));
-    if (++cutbacks > prm_.loading.max_cutbacks || 0.5 * step < dh_min) {
+    if (++cutbacks > prm_.loading.max_cutbacks || 0.5 * trial_step < dh_min) {
       std::snprintf(line, sizeof line,
                     "fem: cannot advance the %s phase beyond h/R = %.6g: the step to h/R = %.6g failed "
                     "(Newton or return-map failure) after %u consecutive cutbacks (loading.max_cutbacks) or below the "
                     "minimum step 1e-6 h_max; "
                     "try a finer mesh, more loading.load_steps or a larger contact.penalty",
-                    phase.c_str(), h_accepted_ / R, h / R, prm_.loading.max_cutbacks);
+                    phase.c_str(), h_accepted_ / R, h / R, cutbacks - 1);
       throw SolverError(line);
     }
-    dh = 0.5 * step;
+    dh = 0.5 * trial_step;
     std::snprintf(line, sizeof line, "  cutback %u: step halved to dh/R = %.3e\n", cutbacks, dh / R);
     log(line);
   }
@@ -113,10 +146,24 @@ void AxisymmetricSolver::run() {
       record("load");
     }
     if (L.unload) {
-      for (unsigned int k = 1; k <= n; ++k) {
-        const bool cont = advance_to(h_max * (n - k) / n, "unload", true);
+      // Unloading is (nearly) elastic and recovers only a small part of h_max,
+      // so equal steps in h would give one or two points on the unloading
+      // branch. Instead each step aims at an equal force decrement F_max / n
+      // with the secant unloading stiffness of the previous step, started from
+      // Hertz/flat-punch unloading stiffness 2 E* a (E* = E / (2(1 - nu^2)),
+      // pair of equal granules, Johnson 1985, sec. 4.2). The step is capped
+      // at h_max / n.
+      const double G = material_->shear_modulus(), K = material_->bulk_modulus();
+      const double E = 9.0 * K * G / (3.0 * K + G), nu = (3.0 * K - 2.0 * G) / (2.0 * (3.0 * K + G));
+      const double dF = std::max(F_contact_acc_, 0.0) / n;
+      double stiffness = 2.0 * E / (2.0 * (1.0 - nu * nu)) * std::max(contact_radius(), 1e-6 * R);
+      for (unsigned int k = 0; k < 20 * n && h_accepted_ > 0.0; ++k) {
+        const double dh = std::min(h_max / n, dF / stiffness);
+        const bool cont = advance_to(std::max(0.0, h_accepted_ - dh), "unload", true);
         record("unload");
         if (!cont) break;
+        if (h_previous_ > h_accepted_ && F_contact_previous_ > F_contact_acc_)
+          stiffness = (F_contact_previous_ - F_contact_acc_) / (h_previous_ - h_accepted_);
       }
       summary_.h_residual = h_accepted_;
       if (L.reload) {

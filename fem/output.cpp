@@ -16,6 +16,7 @@
 #include "common/errors.h"
 #include "fem/contact.h"
 #include "fem/kinematics.h"
+#include "fem/material/deshpande_fleck.h"
 
 namespace greenbody::fem {
 
@@ -57,10 +58,12 @@ void write_summary_json(const std::string& path, const Parameters& p, const RunS
     << "  \"F_max_N\": " << r.F_max << ",\n"
     << "  \"a_max_m\": " << r.a_max << ",\n"
     << "  \"residual_approach_m\": " << r.h_residual << ",\n"
+    << "  \"max_penetration_m\": " << r.max_penetration << ",\n"
     << "  \"max_penetration_over_a\": " << r.max_penetration_over_a << ",\n"
     << "  \"steps\": " << r.steps << ",\n"
     << "  \"newton_iterations\": " << r.newton_iterations << ",\n"
     << "  \"cutbacks\": " << r.cutbacks << ",\n"
+    << "  \"release_solves\": " << r.release_solves << ",\n"
     << "  \"n_dofs\": " << r.n_dofs << ",\n"
     << "  \"n_cells\": " << r.n_cells << ",\n"
     << "  \"wall_time_s\": " << r.wall_time_s << "\n"
@@ -70,7 +73,9 @@ void write_summary_json(const std::string& path, const Parameters& p, const RunS
 
 void AxisymmetricSolver::write_vtu(const std::string& dir, unsigned int index, double h) {
   const unsigned int nc = tria_.n_active_cells();
-  Vector<double> s_rr(nc), s_zz(nc), s_tt(nc), s_rz(nc), s_vm(nc), eps_p(nc), p_c(nc);
+  Vector<double> s_rr(nc), s_zz(nc), s_tt(nc), s_rz(nc), s_vm(nc), eps_p(nc), p_c(nc), density(nc);
+  // The porous model's current relative density of the granule material (D0 exp(-ln J_p)).
+  const auto* porous = dynamic_cast<const DeshpandeFleck*>(material_.get());
   const QGauss<2> qc(3);
   FEValues<2> fv(mapping_, fe_, qc, update_values | update_gradients | update_quadrature_points | update_JxW_values);
   const QGauss<1> qf(4);
@@ -98,6 +103,7 @@ void AxisymmetricSolver::write_vtu(const std::string& dir, unsigned int index, d
       s_vm[c] += w * std::sqrt(0.5 * ((sr - sz) * (sr - sz) + (sz - st) * (sz - st) + (st - sr) * (st - sr)) +
                                3.0 * srz * srz);
       eps_p[c] += w * hist_old_[c * qc.size() + q].eps_p;
+      if (porous) density[c] += w * porous->relative_density(hist_old_[c * qc.size() + q]);
     }
     for (unsigned int f = 0; f < cell->n_faces(); ++f) {
       if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != 2) continue;
@@ -122,6 +128,7 @@ void AxisymmetricSolver::write_vtu(const std::string& dir, unsigned int index, d
   out.add_data_vector(s_vm, "von_mises_Pa");
   out.add_data_vector(eps_p, "equivalent_plastic_strain");
   out.add_data_vector(p_c, "contact_pressure_nominal_Pa");
+  if (porous) out.add_data_vector(density, "relative_density");
   out.build_patches(moved, 2, DataOut<2>::curved_inner_cells);
   char name[64];
   std::snprintf(name, sizeof name, "solution-%04u.vtu", index);

@@ -12,7 +12,7 @@
 namespace greenbody::fem {
 
 struct MaterialParameters {
-  std::string model = "j2";          // elastic | j2
+  std::string model = "j2";          // elastic | j2 | deshpande_fleck
   double youngs_modulus_Pa = 1e9;
   double poisson_ratio = 0.3;
   double yield_stress_Pa = 5e6;
@@ -22,12 +22,17 @@ struct MaterialParameters {
   double hardening_exponent = 5.0;   // power: m
   std::vector<double> table_eps_p;   // table
   std::vector<double> table_sigma_Pa;
+  // --- porous granule (model = deshpande_fleck; issue 4 part 2) ---
+  double yield_surface_alpha = 1.5;       // Deshpande-Fleck alpha (0: J2)
+  double initial_relative_density = 0.48; // D0 of the virgin granule (Powder A, DESIGN.md)
+  // --- end porous granule ---
 };
 
 struct ContactParameters {
   std::string kind = "granule_pair";  // granule_pair | plate
-  double friction = 0.0;              // Coulomb coefficient (plate; not yet used)
+  double friction = 0.0;              // Coulomb coefficient (plate only)
   double penalty = 100.0;             // eps_N = penalty * E / l_face
+  double tangential_penalty = 1.0;    // eps_T = tangential_penalty * E / l_face (friction)
 };
 
 struct LoadingParameters {

@@ -116,6 +116,8 @@ void AxisymmetricSolver::setup_system() {
   flips_.assign(nq, 0);
   active_.assign(tria_.n_active_cells() * GeometryInfo<2>::faces_per_cell * n_face_q, 0);
   active_accepted_ = active_;
+  anchor_.assign(active_.size(), 0.0);
+  anchor_accepted_ = anchor_;
   if (std::getenv("GREENBODY_FEM_DIAGNOSTICS")) {
     const QGauss<2> qc(n_cell_q);
     FEValues<2> fv(mapping_, fe_, qc, update_JxW_values | update_quadrature_points);
@@ -156,7 +158,12 @@ double AxisymmetricSolver::force_scale() const {
   const double E = 9.0 * material_->bulk_modulus() * material_->shear_modulus() /
                    (3.0 * material_->bulk_modulus() + material_->shear_modulus());
   const double R = prm_.geometry.radius;
-  return std::max({std::abs(F_contact_), std::abs(F_reaction_), 1e-14 * E * R * R});
+  // Why F_max_run_: after plastic loading the body keeps self-equilibrated
+  // residual stresses of order sigma_y, so the nodal forces stay of order
+  // F_max while the contact force goes to zero on unloading; a residual
+  // scaled by the current F alone then asks for more digits than round-off
+  // allows and Newton "stagnates" at |r|/F ~ 1e-6..1e-1 near release.
+  return std::max({std::abs(F_contact_), std::abs(F_reaction_), F_max_run_, 1e-14 * E * R * R});
 }
 
 AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_iteration) {
@@ -165,6 +172,7 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
   rhs_ = 0.0;
   residual_hom_ = 0.0;
   F_contact_ = F_reaction_ = max_penetration_ = dissipation_ = 0.0;
+  contact_samples_.clear();
   const AffineConstraints<double>& cons = first_iteration ? constraints_inhom_ : constraints_hom_;
 
   const QGauss<2> qc(n_cell_q);
@@ -185,6 +193,7 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
   const bool small_strain = material_->small_strain();
 
   const bool fbar = prm_.fbar && !small_strain;
+  const double mu = prm_.contact.kind == "plate" ? prm_.contact.friction : 0.0;
   CellKinematics kin;
   std::vector<double> g_j(dpc), b_i(dpc);
   for (const auto& cell : dof_.active_cell_iterators()) {
@@ -286,6 +295,11 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
       ffv.reinit(cell, f);
       ffv.get_function_values(u_, fvals);
       const double eps_n = prm_.contact.penalty * E / cell->face(f)->diameter();
+      // Tangential penalty softer than the normal one: the elastic slip in
+      // stick, mu p / eps_T ~ mu (p / E) l_face / tangential_penalty, is
+      // still far below the element size, and a moderate eps_T keeps Newton
+      // from two-cycling between stick (stiffness eps_T) and slip (none).
+      const double eps_t = prm_.contact.tangential_penalty * E / cell->face(f)->diameter();
       for (unsigned int q = 0; q < qf.size(); ++q) {
         const Point<2> X = ffv.quadrature_point(q);
         const ContactState s = penalty_contact(X[1] + fvals[q][1], eps_n);
@@ -298,12 +312,30 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
         const double w = two_pi * X[0] * ffv.JxW(q);
         F_contact_ += s.pressure * w;
         max_penetration_ = std::max(max_penetration_, -s.gap);
+        // Friction from the second step in contact on: a point that touches
+        // within this step is anchored where it is at the end of the step
+        // (no tangential traction in its first step; the standard choice for
+        // a node-to-rigid-surface penalty, error of order one step's slip).
+        FrictionState fr;
+        const double x_r = X[0] + fvals[q][0];
+        anchor_[idx] = x_r;
+        if (mu > 0.0 && active_accepted_[idx]) {
+          fr = coulomb_friction(x_r, anchor_accepted_[idx], s, eps_n, eps_t, mu);
+          anchor_[idx] = fr.anchor;
+          if (fr.slip) ++res.n_slip;
+        }
+        contact_samples_.push_back({idx, X[0], x_r, s.pressure, fr.traction, fr.slip});
         for (unsigned int i = 0; i < dpc; ++i) {
-          if (comp[i] != 1) continue;
           const double phi_i = ffv.shape_value(i, q);
-          rc(i) += s.pressure * phi_i * w;
-          for (unsigned int j = 0; j < dpc; ++j)
-            if (comp[j] == 1) Kc(i, j) += s.stiffness * phi_i * ffv.shape_value(j, q) * w;
+          if (comp[i] == 1) {
+            rc(i) += s.pressure * phi_i * w;
+            for (unsigned int j = 0; j < dpc; ++j)
+              if (comp[j] == 1) Kc(i, j) += s.stiffness * phi_i * ffv.shape_value(j, q) * w;
+          } else if (fr.traction != 0.0 || fr.d_traction_d_ur != 0.0 || fr.d_traction_d_uz != 0.0) {
+            rc(i) += fr.traction * phi_i * w;
+            for (unsigned int j = 0; j < dpc; ++j)  // K = -d r / d u
+              Kc(i, j) -= (comp[j] == 0 ? fr.d_traction_d_ur : fr.d_traction_d_uz) * phi_i * ffv.shape_value(j, q) * w;
+          }
         }
       }
     }
@@ -328,7 +360,7 @@ bool AxisymmetricSolver::solve_at(double h) {
   const double tol = prm_.loading.residual_tolerance;
   double du_norm = 0.0;
   char line[200];
-  log("     it   |r|/F_scale     |du|/R   d_act  active  ls  d_pl  plastic\n");
+  log("     it   |r|/F_scale     |du|/R   d_act  active  slip  ls  d_pl  plastic\n");
   // Predictor: the last accepted increment scaled to this step (it satisfies
   // the new boundary values exactly), if loading continues in the same
   // direction; otherwise the tangent predictor (first iteration solved with
@@ -357,8 +389,8 @@ bool AxisymmetricSolver::solve_at(double h) {
     if (!std::isfinite(rel)) return false;
     if (it > 0) {
       residual_history_.push_back(rel);
-      std::snprintf(line, sizeof line, "    %3u  %11.3e  %11.3e  %5u  %6u  %2u  %4u  %7u\n", it, rel, du_norm / R,
-                    ar.contact_changes, ar.n_active, ls_cuts, ar.plastic_changes, ar.n_plastic);
+      std::snprintf(line, sizeof line, "    %3u  %11.3e  %11.3e  %5u  %6u  %4u  %2u  %4u  %7u\n", it, rel, du_norm / R,
+                    ar.contact_changes, ar.n_active, ar.n_slip, ls_cuts, ar.plastic_changes, ar.n_plastic);
       log(line);
       if (std::getenv("GREENBODY_FEM_DIAGNOSTICS") && it >= 12) {
         std::vector<Point<2>> sp(dof_.n_dofs());
@@ -421,8 +453,12 @@ void AxisymmetricSolver::accept() {
   u_accepted_ = u_;
   hist_old_ = hist_new_;
   active_accepted_ = active_;
+  anchor_accepted_ = anchor_;
+  h_previous_ = h_accepted_;
+  F_contact_previous_ = F_contact_acc_;
   h_accepted_ = h_trial_;
   F_contact_acc_ = F_contact_;
+  F_max_run_ = std::max({F_max_run_, std::abs(F_contact_), std::abs(F_reaction_)});
 }
 
 void AxisymmetricSolver::reject() {
@@ -472,6 +508,10 @@ double AxisymmetricSolver::tangent_fd_error(double amplitude, double step) {
     v[i] = static_cast<double>(seed >> 11) / 9007199254740992.0 - 0.5;
   }
   make_constraints(0.0);
+  // No Newton-step state may leak into the evaluations: a point whose status
+  // flips between them would otherwise be held plastic (flips_, see assemble).
+  std::fill(flips_.begin(), flips_.end(), 0);
+  newton_iteration_ = 0;
   constraints_hom_.set_zero(v);
   Vector<double> vd = v;  // conforming direction: hanging dofs follow their masters
   constraints_hom_.distribute(vd);

@@ -49,10 +49,20 @@ struct CurvePoint {
   double max_penetration = 0.0; // m
 };
 
+// One contact quadrature point in contact, at the last assembly.
+struct ContactSample {
+  std::size_t index = 0;       // stable id of the contact quadrature point
+  double X_r = 0.0, x_r = 0.0; // reference and deformed radial position, m
+  double pressure = 0.0;       // nominal normal pressure, Pa
+  double traction = 0.0;       // nominal radial friction traction on the granule, Pa
+  bool slip = false;           // Coulomb slip (else stick; false also without friction)
+};
+
 struct RunSummary {
   double h_max = 0.0, F_max = 0.0, h_residual = 0.0, a_max = 0.0;
-  double max_penetration_over_a = 0.0;
+  double max_penetration_over_a = 0.0, max_penetration = 0.0;  // m
   unsigned int steps = 0, newton_iterations = 0, cutbacks = 0, failed_steps = 0;
+  unsigned int release_solves = 0;  // contact-free trials that bracketed the release point
   double wall_time_s = 0.0;
   unsigned int n_dofs = 0, n_cells = 0;
 };
@@ -69,6 +79,10 @@ class AxisymmetricSolver {
   // One equilibrium solve at full approach h starting from the last accepted
   // state. On success the state is NOT yet accepted; call accept() or reject().
   bool solve_at(double h);
+  // Adaptive sub-steps (with cutbacks) from the accepted h to h_target, each
+  // accepted; throws SolverError after loading.max_cutbacks. With
+  // stop_at_zero_force, stops at the release point (returns false then).
+  bool advance_to(double h_target, const std::string& phase, bool stop_at_zero_force);
   void accept();
   void reject();
 
@@ -81,6 +95,9 @@ class AxisymmetricSolver {
   double accepted_h() const { return h_accepted_; }
   // Deformed radius of the point (R, z_ref) on the lateral surface (cylinder).
   double deformed_radius_at(double z_ref) const;
+  // Contact points carrying pressure at the last assembly (after a converged
+  // solve_at(): the converged state).
+  const std::vector<ContactSample>& contact_samples() const { return contact_samples_; }
   const std::vector<double>& last_residual_history() const { return residual_history_; }
   unsigned int last_iterations() const { return last_iterations_; }
 
@@ -100,13 +117,14 @@ class AxisymmetricSolver {
   struct AssemblyResult {
     bool material_ok = true;
     double residual_norm = 0.0;
-    unsigned int contact_changes = 0, n_active = 0, n_plastic = 0, plastic_changes = 0;
+    unsigned int contact_changes = 0, n_active = 0, n_slip = 0, n_plastic = 0, plastic_changes = 0;
   };
   void setup_system();
   void make_constraints(double increment_z);
   AssemblyResult assemble(bool first_iteration);
   void record(const std::string& phase);
-  bool advance_to(double h_target, const std::string& phase, bool stop_at_zero_force);
+  double release_tolerance() const;
+  double next_release_trial(double h_released) const;
   void log(const std::string& s) const;
   double force_scale() const;
 
@@ -123,6 +141,8 @@ class AxisymmetricSolver {
   std::vector<bool> loaded_z_dof_;
   std::vector<History> hist_old_, hist_new_;
   std::vector<char> active_, active_accepted_;  // per contact quadrature point
+  std::vector<ContactSample> contact_samples_;
+  std::vector<double> anchor_, anchor_accepted_;  // friction: stick position on the plate (x_r), per contact QP
   std::vector<char> plastic_;                   // per cell quadrature point, last assembly
   std::vector<unsigned char> flips_;            // status flips in the current step
   unsigned int newton_iteration_ = 0;
@@ -131,6 +151,8 @@ class AxisymmetricSolver {
   double dh_last_ = 0.0;
   double F_contact_ = 0.0, F_reaction_ = 0.0, max_penetration_ = 0.0, dissipation_ = 0.0;
   double F_contact_acc_ = 0.0;
+  double h_previous_ = 0.0, F_contact_previous_ = 0.0;  // the accepted state before the last one
+  double F_max_run_ = 0.0;  // largest accepted |F| of the run (residual scale)
   std::vector<double> residual_history_;
   unsigned int last_iterations_ = 0;
   std::vector<CurvePoint> curve_;

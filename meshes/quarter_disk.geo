@@ -18,6 +18,16 @@ If (!Exists(level))
 EndIf
 h_pole = 0.09 * R / 2^level;
 h_far = 0.18 * R / 2^(level / 2);
+// Overrides for small contacts (bench/fem_pair/make_ccx.py): the element size
+// at the pole and the radius of the zone kept at that size, both / R. Hertz at
+// h/R = 0.001 has a = 0.022 R, so h_pole_over_R = 0.003 puts ~7 elements in a.
+If (Exists(h_pole_over_R))
+  h_pole = h_pole_over_R * R;
+EndIf
+zone_over_R = 0.1;
+If (Exists(zone_min_over_R))
+  zone_over_R = zone_min_over_R;
+EndIf
 
 Point(1) = {0, R, 0, h_far};        // centre C
 Point(2) = {0, 0, 0, h_pole};       // pole P
@@ -38,7 +48,7 @@ Field[2] = Threshold;
 Field[2].InField = 1;
 Field[2].SizeMin = h_pole;
 Field[2].SizeMax = h_far;
-Field[2].DistMin = 0.1 * R;
+Field[2].DistMin = zone_over_R * R;
 Field[2].DistMax = 0.75 * R;
 Background Field = 2;
 Mesh.MeshSizeExtendFromBoundary = 0;

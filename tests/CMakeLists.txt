@@ -23,6 +23,9 @@ endif()
 if(TARGET greenbody_calibrate)
   greenbody_add_test_suite(calibrate greenbody_calibrate)
 endif()
+if(TARGET greenbody_pipeline)
+  greenbody_add_test_suite(pipeline greenbody_pipeline)
+endif()
 
 # Command-line tests (exit codes, messages on bad input): tests/cli/*.cmake
 file(GLOB cli_test_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "calibrate/cli/fem_options.h"
 #include "calibrate/fem_runner.h"
 #include "calibrate/material/material_fit.h"
 #include "common/cli.h"
@@ -16,8 +17,7 @@ namespace greenbody::calibrate {
 
 using config::Range;
 
-config::Schema material_schema() {
-  config::Schema s("greenbody-calibrate material");
+void add_material_tables(config::Schema& s) {
   s.table("tests", "The measured single-granule plate tests")
       .string("plate_tests", "",
               "CSV test_id,granule_diameter_m,approach_m,force_N (rows in time order, loading then unloading); "
@@ -32,21 +32,16 @@ config::Schema material_schema() {
       .integer("max_iterations", 20, "Levenberg-Marquardt iterations at most", Range::between(1, 500))
       .real("huber_scale", 3.0, "", "Huber loss threshold in units of the estimated noise", Range::above(0))
       .real("log_step", 0.01, "", "central-difference step in ln(parameter)", Range{1e-6, 0.5, false, false});
-  s.table("fem", "The FE plate test each evaluation runs")
-      .string("executable", "", "greenbody-fem to run; empty: the one beside greenbody-calibrate")
-      .string("refinement", "coarse", "mesh refinement level of the FE runs (a geometry.refinement of fem)")
-      .integer("jobs", 2, "FE runs at a time (processes)", Range::between(1, 256))
-      .string("cache", "", "folder of the FE runs, reused across calibrations; empty: OUT/fe_runs");
+}
+
+config::Schema material_schema() {
+  config::Schema s("greenbody-calibrate material");
+  add_material_tables(s);
+  add_fem_table(s);
   return s;
 }
 
 namespace {
-std::filesystem::path relative_to_case(const config::Case& c, const std::string& file) {
-  std::filesystem::path p(file);
-  if (p.is_relative() && !c.source().empty()) p = c.source().parent_path() / p;
-  return p;
-}
-
 std::string material_toml(const MaterialFitResult& fit, const std::string& provenance) {
   const auto& m = fit.material;
   char buf[4096];
@@ -78,15 +73,8 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
   const auto tests_file = relative_to_case(c, tests_key);
   const auto tests = read_plate_tests(tests_file);
 
-  FemRunnerOptions runner_options;
-  runner_options.executable = c.string("fem.executable").empty()
-                                  ? std::filesystem::path(self).parent_path() / "greenbody-fem"
-                                  : relative_to_case(c, c.string("fem.executable"));
-  runner_options.cache = c.string("fem.cache").empty() ? out.path_of("fe_runs") : relative_to_case(c, c.string("fem.cache"));
-  runner_options.jobs = static_cast<int>(c.integer("fem.jobs"));
-  char friction[64];
-  std::snprintf(friction, sizeof friction, "contact.friction=%.17g", c.real("tests.plate_friction"));
-  runner_options.base_overrides = {"geometry.refinement=" + c.string("fem.refinement"), friction};
+  FemRunnerOptions runner_options = fem_runner_options(c, out.path_of("fe_runs"), self);
+  runner_options.base_overrides.push_back("contact.friction=" + format_real(c.real("tests.plate_friction")));
   FemRunner runner(runner_options);
   FemPlateModel model(runner);
 

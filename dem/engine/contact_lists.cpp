@@ -1,5 +1,7 @@
 #include "dem/engine/contact_lists.h"
 
+#include "dem/engine/binary_io.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -282,6 +284,110 @@ std::size_t ContactLists::memory_bytes() const {
          bytes(second_entries_) + bytes(wall_offsets_) + bytes(wall_index_) + bytes(wall_history_) +
          bytes(position_at_build_) + bytes(wall_point_at_build_) + bytes(cell_start_) + bytes(cell_members_) +
          bytes(cell_of_);
+}
+
+namespace {
+void put_history(binary::Writer& out, const ContactHistory& h) {
+  out.put(h.h_max);
+  out.put(h.tangential_force);
+  out.put(h.tangential_stiffness);
+  out.put(h.bond);
+  const UnloadingBranch& U = h.unloading;
+  for (const double x : {U.h_max, U.residual_approach, U.force_max, U.contact_radius_max, U.force_exponent,
+                         U.radius_exponent})
+    out.put(x);
+  const BondEnvelope& B = h.bond_envelope;
+  for (const double x : {B.pull_off_force, B.stiffness, B.failure_opening, B.tangential_strength}) out.put(x);
+  out.put(h.bond_opening_max);
+}
+void get_history(binary::Reader& in, ContactHistory& h) {
+  in.get(h.h_max);
+  in.get(h.tangential_force);
+  in.get(h.tangential_stiffness);
+  in.get(h.bond);
+  UnloadingBranch& U = h.unloading;
+  for (double* x : {&U.h_max, &U.residual_approach, &U.force_max, &U.contact_radius_max, &U.force_exponent,
+                    &U.radius_exponent})
+    in.get(*x);
+  BondEnvelope& B = h.bond_envelope;
+  for (double* x : {&B.pull_off_force, &B.stiffness, &B.failure_opening, &B.tangential_strength}) in.get(*x);
+  in.get(h.bond_opening_max);
+}
+void put_histories(binary::Writer& out, const std::vector<ContactHistory>& v) {
+  out.put(static_cast<std::uint64_t>(v.size()));
+  for (const auto& h : v) put_history(out, h);
+}
+void get_histories(binary::Reader& in, std::vector<ContactHistory>& v) {
+  const auto n = in.get<std::uint64_t>();
+  if (n > (std::uint64_t(1) << 36)) in.fail("holds an implausible number of contacts");
+  v.resize(n);
+  for (auto& h : v) get_history(in, h);
+}
+}  // namespace
+
+void ContactLists::save(binary::Writer& out) const {
+  out.put(pair_offsets_);
+  out.put(pair_partner_);
+  put_histories(out, pair_history_);
+  out.put(second_offsets_);
+  out.put(second_entries_);
+  out.put(wall_offsets_);
+  out.put(wall_index_);
+  put_histories(out, wall_history_);
+  out.put(position_at_build_);
+  out.put(wall_point_at_build_);
+}
+
+void ContactLists::load(binary::Reader& in) {
+  in.get(pair_offsets_);
+  in.get(pair_partner_);
+  get_histories(in, pair_history_);
+  in.get(second_offsets_);
+  in.get(second_entries_);
+  in.get(wall_offsets_);
+  in.get(wall_index_);
+  get_histories(in, wall_history_);
+  in.get(position_at_build_);
+  in.get(wall_point_at_build_);
+  const std::size_t n = position_at_build_.size();
+  if (pair_offsets_.size() != n + 1 || second_offsets_.size() != n + 1 || wall_offsets_.size() != n + 1 ||
+      pair_history_.size() != pair_partner_.size() || wall_history_.size() != wall_index_.size() ||
+      pair_offsets_.back() != pair_partner_.size() || wall_offsets_.back() != wall_index_.size())
+    in.fail("has inconsistent contact lists");
+}
+
+void ContactLists::drop_particles(const std::vector<long>& new_index, std::size_t kept) {
+  std::vector<Index> offsets(kept + 1, 0), partners;
+  std::vector<ContactHistory> histories;
+  std::vector<Vec3> at_build(kept);
+  // Rows stay sorted: the renumbering keeps the order of the kept granules.
+  for (std::size_t i = 0; i + 1 < pair_offsets_.size(); ++i) {
+    if (new_index[i] < 0) continue;
+    const auto ni = static_cast<std::size_t>(new_index[i]);
+    at_build[ni] = position_at_build_[i];
+    for (Index k = pair_offsets_[i]; k < pair_offsets_[i + 1]; ++k) {
+      const long nj = new_index[pair_partner_[k]];
+      if (nj < 0) continue;
+      partners.push_back(static_cast<Index>(nj));
+      histories.push_back(pair_history_[k]);
+    }
+    offsets[ni + 1] = static_cast<Index>(partners.size());
+  }
+  for (std::size_t i = 0; i < kept; ++i) offsets[i + 1] = std::max(offsets[i + 1], offsets[i]);
+  pair_offsets_.swap(offsets);
+  pair_partner_.swap(partners);
+  pair_history_.swap(histories);
+  position_at_build_.swap(at_build);
+  second_offsets_.assign(1, 0);
+  second_entries_.clear();
+  forget_walls();
+}
+
+void ContactLists::forget_walls() {
+  wall_offsets_.assign(1, 0);
+  wall_index_.clear();
+  wall_history_.clear();
+  wall_point_at_build_.clear();
 }
 
 }  // namespace greenbody::dem

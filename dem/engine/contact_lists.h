@@ -30,6 +30,11 @@
 
 namespace greenbody::dem {
 
+namespace binary {
+class Writer;
+class Reader;
+}  // namespace binary
+
 class ContactLists {
  public:
   using Index = std::uint32_t;
@@ -86,6 +91,18 @@ class ContactLists {
   long find_wall(std::size_t i, std::size_t wall) const;
 
   std::size_t memory_bytes() const;
+
+  // The lists exactly as they are (rows, histories, build positions), for a
+  // checkpoint that resumes bit for bit.
+  void save(binary::Writer& out) const;
+  void load(binary::Reader& in);
+  // Drops the wall rows and their histories (the walls were replaced); the
+  // next build starts them afresh.
+  void forget_walls();
+  // Renumbers after granules were dropped: new_index[i] is i's new index or
+  // -1; pairs with a dropped granule go, the others keep their histories (the
+  // wall rows go too). The next build() completes the lists.
+  void drop_particles(const std::vector<long>& new_index, std::size_t kept);
 
  private:
   void build_pairs(const Particles& particles, const PeriodicBox& box, double skin, bool parallel);

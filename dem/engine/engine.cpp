@@ -1,5 +1,7 @@
 #include "dem/engine/engine.h"
 
+#include "dem/engine/binary_io.h"
+
 #include <Eigen/Geometry>  // cross products
 
 #include <algorithm>
@@ -81,6 +83,18 @@ inline void release(ContactHistory& history, bool beyond_skin) {
   } else if (history.tangential_stiffness != 0) {
     history.tangential_force.setZero();
     history.tangential_stiffness = 0;
+  }
+}
+
+// A fractured granule's contact: the force (normal and tangential together)
+// scaled down onto the cap; the law's history goes on as before.
+inline void cap_force(ContactResponse& r, double cap) {
+  if (!(cap < std::numeric_limits<double>::infinity())) return;
+  const double magnitude2 = r.normal_force * r.normal_force + r.tangential_force.squaredNorm();
+  if (magnitude2 > cap * cap) {
+    const double scale = cap / std::sqrt(magnitude2);
+    r.normal_force *= scale;
+    r.tangential_force *= scale;
   }
 }
 
@@ -192,7 +206,10 @@ void Engine::step() {
     x[i] = x_i;
     if (built) largest_d2 = std::max(largest_d2, box.minimum_image(x_i - x_built[i]).squaredNorm());
   }
-  for (Wall& wall : walls_) wall.advance(dt);
+  for (Wall& wall : walls_) {
+    wall.servo();  // force control: velocity from the last evaluation's force error
+    wall.advance(dt);
+  }
   if (lists_outdated(std::sqrt(largest_d2))) rebuild_lists();
   evaluate(dt, half);  // forces at the new positions, then the closing kick
   time_ += dt;
@@ -247,6 +264,10 @@ void Engine::contact_forces(const Normal& normal, double interval) {
   ContactHistory* const histories = lists_.pair_history_data();
   PairForce* const slots = pair_forces_.data();
   std::uint8_t* const touching = pair_touching_.data();
+  // Fracture caps (null until a granule fractures) and the bonds this thread
+  // saw break (summed into bond_breaks_ at the end: integers, any order).
+  const double* const cap = force_cap_.empty() ? nullptr : force_cap_.data();
+  long breaks = 0;
   // A family that cannot bond never holds a bond open beyond contact.
   const auto held_open = [](const ContactHistory& history) {
     if constexpr (Normal::can_bond) return history.bond == BondState::intact;
@@ -282,10 +303,14 @@ void Engine::contact_forces(const Normal& normal, double interval) {
       const Vec3 n_ij = d / distance;
       const double m_j = mass[j];
       // ContactPair::particles, spelt out so that it inlines.
-      const ContactPair pair{R_i * R_j / reach, m_i * m_j / (m_i + m_j), mu, bonding};
+      // A fractured granule bonds no more (cap pointer only set once one has).
+      const ContactPair pair{R_i * R_j / reach, m_i * m_j / (m_i + m_j), mu,
+                             bonding && (!cap || (cap[i] == kNoCap && cap[j] == kNoCap))};
       const ContactKinematics kin =
           contact_kinematics(h, n_ij, v_i - v[j], R_i - 0.5 * h, w_i, R_j - 0.5 * h, w[j], interval);
-      const ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
+      ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
+      if constexpr (Normal::can_bond) breaks += r.bond_broke;
+      if (cap) cap_force(r, std::min(cap[i], cap[j]));
       PairForce& out = slots[k];
       touching[k] = 1;
       const Vec3 force = r.normal_force * n_ij + r.tangential_force;
@@ -314,12 +339,21 @@ void Engine::contact_forces(const Normal& normal, double interval) {
         out = WallForce{};
         continue;
       }
-      const ContactPair pair{R_i, P.mass[i], wall.friction, wall.bonding};  // ContactPair::wall
+      const ContactPair pair{R_i, P.mass[i], wall.friction,
+                             wall.bonding && (!cap || cap[i] == kNoCap)};  // ContactPair::wall
       const ContactKinematics kin = contact_kinematics(h, near.normal, P.velocity[i] - wall.velocity, near.distance,
                                                        P.angular_velocity[i], 0.0, Vec3::Zero(), interval);
-      const ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
+      ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
+      if constexpr (Normal::can_bond) breaks += r.bond_broke;
+      if (cap) cap_force(r, cap[i]);
       out.force = r.normal_force * near.normal + r.tangential_force;
       out.torque = -near.distance * near.normal.cross(r.tangential_force);
+    }
+  }
+  if constexpr (Normal::can_bond) {
+    if (breaks != 0) {
+#pragma omp atomic
+      bond_breaks_ += breaks;
     }
   }
 }
@@ -414,6 +448,221 @@ std::size_t Engine::memory_bytes() const {
   return bytes(P.position) + bytes(P.velocity) + bytes(P.angular_velocity) + bytes(P.force) + bytes(P.torque) +
          bytes(P.radius) + bytes(P.mass) + bytes(P.inverse_mass) + bytes(P.inverse_inertia) + lists_.memory_bytes() +
          bytes(pair_forces_) + bytes(pair_touching_) + bytes(wall_forces_);
+}
+
+long Engine::intact_bonds() const {
+  long count = 0;
+  for (std::size_t e = 0; e < lists_.pair_entries(); ++e)
+    count += lists_.pair_history(static_cast<ContactLists::Index>(e)).bond == BondState::intact;
+  return count;
+}
+
+void Engine::love_weber_stress(std::vector<Eigen::Matrix3d>& stress) const {
+  const Particles& P = particles_;
+  const std::size_t n = P.size();
+  stress.assign(n, Eigen::Matrix3d::Zero());
+  // f (x) x_c with x_c = -R n: -R f n^T, symmetrised at the end.
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) {
+      if (k >= pair_touching_.size() || !pair_touching_[k]) continue;
+      const std::size_t j = lists_.partner(k);
+      const Vec3 normal = settings_.box.minimum_image(P.position[i] - P.position[j]).normalized();
+      const Vec3& f = pair_forces_[k].force;  // on i; -f on j, whose branch vector is +R_j n
+      const Eigen::Matrix3d dyad = f * normal.transpose();
+      stress[i] -= P.radius[i] * dyad;
+      stress[j] -= P.radius[j] * dyad;
+    }
+    for (auto q = lists_.wall_begin(i); q < lists_.wall_end(i); ++q) {
+      if (q >= wall_forces_.size()) continue;
+      const Vec3& f = wall_forces_[q].force;
+      if (f.squaredNorm() == 0) continue;
+      const Vec3 normal = walls_[lists_.wall_of(q)].proximity(P.position[i]).normal;
+      stress[i] -= P.radius[i] * f * normal.transpose();
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double volume = 4.0 / 3.0 * M_PI * std::pow(P.radius[i], 3);
+    const Eigen::Matrix3d sym = 0.5 * (stress[i] + stress[i].transpose());
+    stress[i] = sym / volume;
+  }
+}
+
+void Engine::fracture_particle(std::size_t i, double force_cap) {
+  if (force_cap_.empty()) force_cap_.assign(particles_.size(), kNoCap);
+  if (force_cap_[i] == kNoCap) ++fractured_count_;
+  force_cap_[i] = std::min(force_cap_[i], force_cap);
+  // Every bond of the granule breaks: the crack runs through its bonded necks.
+  const auto break_bond = [&](ContactHistory& h) {
+    if (h.bond == BondState::intact) {
+      h.bond = BondState::broken;
+      ++bond_breaks_;
+    }
+  };
+  for (auto k = lists_.pair_begin(i); k < lists_.pair_end(i); ++k) break_bond(lists_.pair_history(k));
+  for (auto s = lists_.second_begin(i); s < lists_.second_end(i); ++s)
+    break_bond(lists_.pair_history(lists_.second_entry(s)));
+  for (auto q = lists_.wall_begin(i); q < lists_.wall_end(i); ++q) break_bond(lists_.wall_history(q));
+}
+
+namespace {
+constexpr std::uint64_t state_magic = 0x6762646d73746174ULL;  // "gbdmstat"
+constexpr std::uint32_t state_version = 2;  // 2: + bond break count
+
+void put_particles(binary::Writer& out, const Particles& P) {
+  out.put(P.position);
+  out.put(P.velocity);
+  out.put(P.angular_velocity);
+  out.put(P.force);
+  out.put(P.torque);
+  out.put(P.radius);
+  out.put(P.mass);
+  out.put(P.inverse_mass);
+  out.put(P.inverse_inertia);
+}
+void get_particles(binary::Reader& in, Particles& P) {
+  in.get(P.position);
+  in.get(P.velocity);
+  in.get(P.angular_velocity);
+  in.get(P.force);
+  in.get(P.torque);
+  in.get(P.radius);
+  in.get(P.mass);
+  in.get(P.inverse_mass);
+  in.get(P.inverse_inertia);
+  const std::size_t n = P.position.size();
+  for (const std::size_t m : {P.velocity.size(), P.angular_velocity.size(), P.force.size(), P.torque.size(),
+                              P.radius.size(), P.mass.size(), P.inverse_mass.size(), P.inverse_inertia.size()})
+    if (m != n) in.fail("has particle arrays of different lengths");
+}
+void put_wall(binary::Writer& out, const Wall& w) {
+  out.put(w.name);
+  out.put(w.shape);
+  out.put(w.point);
+  out.put(w.normal);
+  out.put(w.radius);
+  out.put(w.velocity);
+  out.put(w.control);
+  out.put(w.target_force);
+  out.put(w.servo_gain);
+  out.put(w.servo_max_speed);
+  out.put(w.friction);
+  out.put(static_cast<std::uint8_t>(w.bonding));
+  out.put(w.displacement);
+  out.put(w.force);
+}
+void get_wall(binary::Reader& in, Wall& w) {
+  in.get(w.name);
+  in.get(w.shape);
+  in.get(w.point);
+  in.get(w.normal);
+  in.get(w.radius);
+  in.get(w.velocity);
+  in.get(w.control);
+  in.get(w.target_force);
+  in.get(w.servo_gain);
+  in.get(w.servo_max_speed);
+  in.get(w.friction);
+  w.bonding = in.get<std::uint8_t>() != 0;
+  in.get(w.displacement);
+  in.get(w.force);
+}
+}  // namespace
+
+void Engine::save_state(std::ostream& out_stream) const {
+  binary::Writer out(out_stream);
+  out.put(state_magic);
+  out.put(state_version);
+  out.put(time_);
+  out.put(steps_);
+  out.put(rebuilds_);
+  out.put(static_cast<std::uint8_t>(ready_));
+  put_particles(out, particles_);
+  out.put(static_cast<std::uint64_t>(walls_.size()));
+  for (const Wall& w : walls_) put_wall(out, w);
+  lists_.save(out);
+  out.put(original_index_);
+  out.put(force_cap_);
+  out.put(fractured_count_);
+  out.put(bond_breaks_);
+}
+
+void Engine::restore_state(std::istream& in_stream, const std::string& name) {
+  binary::Reader in(in_stream, name);
+  if (in.get<std::uint64_t>() != state_magic) in.fail("is not a greenbody-dem engine state");
+  if (in.get<std::uint32_t>() != state_version) in.fail("has another format version");
+  in.get(time_);
+  in.get(steps_);
+  in.get(rebuilds_);
+  const bool was_ready = in.get<std::uint8_t>() != 0;
+  get_particles(in, particles_);
+  const auto walls = in.get<std::uint64_t>();
+  if (walls > 1024) in.fail("holds an implausible number of walls");
+  walls_.assign(walls, Wall{});
+  for (Wall& w : walls_) get_wall(in, w);
+  lists_.load(in);
+  if (lists_.position_at_build_data() != nullptr && !lists_.built_for(particles_.size(), walls_.size()))
+    in.fail("has contact lists of another system");
+  for (std::size_t q = 0; q < lists_.wall_entries(); ++q)
+    if (lists_.wall_of(static_cast<ContactLists::Index>(q)) >= walls_.size()) in.fail("has a contact with no wall");
+  in.get(original_index_);
+  in.get(force_cap_);
+  in.get(fractured_count_);
+  in.get(bond_breaks_);
+  if (!force_cap_.empty() && force_cap_.size() != particles_.size()) in.fail("has fracture state of another system");
+  // The slots the force loop writes: zero is what an untouched slot holds,
+  // and every touching slot is rewritten before it is summed.
+  pair_forces_.assign(lists_.pair_entries(), PairForce{});
+  pair_touching_.assign(lists_.pair_entries(), 0);
+  wall_forces_.assign(lists_.wall_entries(), WallForce{});
+  limits_ = dem::time_step_limits(law_, particles_, settings_.stiffness_approach_over_radius);
+  check_time_step(settings_.time_step, limits_, settings_.rayleigh_fraction_limit);
+  ready_ = was_ready;
+}
+
+void Engine::set_time_step(double dt) {
+  limits_ = dem::time_step_limits(law_, particles_, settings_.stiffness_approach_over_radius);
+  check_time_step(dt, limits_, settings_.rayleigh_fraction_limit);
+  settings_.time_step = dt;
+}
+
+long Engine::drop_particles(const std::vector<char>& keep) {
+  Particles& P = particles_;
+  const std::size_t n = P.size();
+  std::vector<long> new_index(n, -1);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) new_index[i] = static_cast<long>(kept++);
+  if (kept == n) return 0;
+  const auto compress = [&](auto& v) {
+    if (v.empty()) return;
+    for (std::size_t i = 0; i < n; ++i)
+      if (new_index[i] >= 0) v[static_cast<std::size_t>(new_index[i])] = v[i];
+    v.resize(kept);
+  };
+  compress(P.position);
+  compress(P.velocity);
+  compress(P.angular_velocity);
+  compress(P.force);
+  compress(P.torque);
+  compress(P.radius);
+  compress(P.mass);
+  compress(P.inverse_mass);
+  compress(P.inverse_inertia);
+  compress(original_index_);
+  compress(force_cap_);
+  fractured_count_ = 0;
+  for (const double c : force_cap_) fractured_count_ += c < kNoCap;
+  lists_.drop_particles(new_index, kept);
+  rebuild_lists();
+  compute_forces(0.0);
+  return static_cast<long>(n - kept);
+}
+
+void Engine::replace_walls(std::vector<Wall> walls) {
+  walls_ = std::move(walls);
+  lists_.forget_walls();
+  rebuild_lists();
+  compute_forces(0.0);
 }
 
 }  // namespace greenbody::dem

@@ -34,7 +34,13 @@
 // Bonded contacts stay in the lists until the law breaks the bond.
 #include <cstddef>
 #include <cstdint>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "dem/engine/contact_lists.h"
 #include "dem/engine/particles.h"
@@ -101,6 +107,8 @@ class Engine {
   std::vector<Wall>& walls() { return walls_; }
   const ContactLaw& law() const { return law_; }
   const EngineSettings& settings() const { return settings_; }
+  // A new time step (checked against the stable step, std::invalid_argument above it).
+  void set_time_step(double dt);
   const ContactLists& lists() const { return lists_; }
   const TimeStepLimits& time_step_limits() const { return limits_; }
 
@@ -126,6 +134,44 @@ class Engine {
   // Heap memory held by the engine (particles, lists, histories, contact arrays).
   std::size_t memory_bytes() const;
 
+  // Granule-granule contacts holding an intact bond.
+  long intact_bonds() const;
+
+  // Love–Weber average stress of every granule from the last force
+  // evaluation, sigma_i = (1/V_i) sum_c sym(f_c (x) x_c) (Love 1927; Weber 1966;
+  // Christoffersen, Mehrabadi & Nemat-Nasser 1981), f_c the contact force on
+  // the granule and x_c = -R_i n the branch vector from its centre to the
+  // contact (on the undeformed sphere, V_i = 4/3 pi R_i^3), walls included.
+  // Tension positive: a granule squeezed between two plates by F has
+  // sigma_zz = -3F/(2 pi R^2) exactly.
+  void love_weber_stress(std::vector<Eigen::Matrix3d>& stress) const;
+
+  // Particle fracture (post-fracture behaviour, README "Particle fracture"):
+  // every bond of granule i breaks and it bonds no more, and the magnitude of
+  // each of its contact forces is capped at force_cap from the next force
+  // evaluation on (mass, size and position are kept). Until a first granule
+  // fractures the force loop looks at no per-granule state.
+  void fracture_particle(std::size_t i, double force_cap);
+  bool fractured(std::size_t i) const { return !force_cap_.empty() && force_cap_[i] < kNoCap; }
+  long fractured_count() const { return fractured_count_; }
+  // Bonds broken so far (by the law, in tension or shear, and by fracture),
+  // counted as events: a contact that bonds again and breaks again counts twice.
+  long bond_breaks() const { return bond_breaks_; }
+
+  // Checkpoints: everything the next step depends on (particles with their
+  // forces, walls with their control, lists with every contact history,
+  // fracture state, time and step counters), bit for bit. restore_state needs
+  // an engine built with the same law and settings; it replaces particles,
+  // walls and lists. replace_walls swaps in new walls (their contact
+  // histories start afresh) and keeps the granule-granule histories.
+  void save_state(std::ostream& out) const;
+  void restore_state(std::istream& in, const std::string& name);
+  void replace_walls(std::vector<Wall> walls);
+  // Drops the granules with keep[i] == 0 (e.g. loose granules that left an
+  // ejected compact) and rebuilds; the others keep their order, histories
+  // and fracture state. Returns how many were dropped.
+  long drop_particles(const std::vector<char>& keep);
+
  private:
   // The force evaluation; with kick > 0 the closing half kick v += kick F/m
   // (and omega) is fused into the per-particle sum. contact_forces leaves in
@@ -150,6 +196,10 @@ class Engine {
   std::vector<std::uint8_t> pair_touching_;  // 1: the entry carries a force this evaluation
   std::vector<WallForce> wall_forces_;
   std::vector<std::uint32_t> original_index_;  // empty: not renumbered
+  static constexpr double kNoCap = std::numeric_limits<double>::infinity();
+  std::vector<double> force_cap_;  // per granule; empty until one fractures
+  long fractured_count_ = 0;
+  long bond_breaks_ = 0;
   double time_ = 0;
   long steps_ = 0;
   long rebuilds_ = 0;

@@ -26,4 +26,14 @@ Wall Wall::die(std::string name, const Vec3& axis_point, double radius, double f
   return w;
 }
 
+void Wall::set_force_control(double target, double gain, double max_speed) {
+  if (shape != Shape::plane) throw std::invalid_argument("wall '" + name + "': force control needs a flat wall");
+  if (!(gain > 0) || !(max_speed > 0))
+    throw std::invalid_argument("wall '" + name + "': the servo needs a positive gain and speed limit");
+  control = Control::force;
+  target_force = target;
+  servo_gain = gain;
+  servo_max_speed = max_speed;
+}
+
 }  // namespace greenbody::dem

@@ -14,7 +14,8 @@
 //   h >= h_max            virgin loading F_L(h); h_max <- h
 //   h_r < h < h_max       elastic unloading/reloading F_max xi^n through (h_max, F_max)
 //   h <= h_r, bonded      tension -T(s), s = h_r - h, up to the pull-off force, softening,
-//                         broken at s_fail (irreversible; secant unloading once damaged)
+//                         broken at s_fail (secant unloading once damaged); a broken
+//                         bond is made again only by pressing past h_max
 //   otherwise             separated, F = 0
 // Tangential: k_t = 8 G* a (Mindlin 1949) with a the contact radius (while
 // bonded, the bonded radius f a_max, f the bond's strength fraction); the
@@ -221,14 +222,19 @@ double normal_update(const Normal& normal, const ContactPair& pair, double h, Co
   if (h > 0 && h >= history.h_max) {
     // Virgin loading: extend the history and re-derive the branches of the new h_max.
     const bool grew = h > history.h_max;
-    // Pressing an intact bond beyond its h_max re-makes the contact over the
-    // whole new area: the envelope grows with it and earlier softening heals.
+    // Pressing a contact beyond its h_max (re-)makes the bond over the whole
+    // new area: the envelope grows with it, earlier softening heals, and a
+    // bond that broke (in shear during rearrangement, or in tension) is made
+    // again. The binder bonds the contact area formed under pressure (Olsson
+    // & Larsson 2015, sec. 4: pull-off force ~ contact area at h_max): a
+    // contact pressed harder than ever before is pressed into intimate
+    // contact over all of a(h), so the binder bond there is new. Below h_max
+    // (elastic unloading/reloading) a broken bond stays broken.
     const auto remake_bond = [&](const auto& envelope) {
-      if (Normal::can_bond && pair.bonding && history.bond != BondState::broken && grew) {
+      if (Normal::can_bond && pair.bonding && grew) {
         history.bond_envelope = envelope();
         history.bond_opening_max = 0;
-        if (history.bond == BondState::none && history.bond_envelope.pull_off_force > 0)
-          history.bond = BondState::intact;
+        if (history.bond_envelope.pull_off_force > 0) history.bond = BondState::intact;
       }
     };
     LoadingPoint L;

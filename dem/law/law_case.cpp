@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <variant>
 
 #include "common/errors.h"
 #include "common/law_file.h"
@@ -63,7 +64,9 @@ ContactLaw make_contact_law(const config::Case& c) {
   const auto reject_unused = [&](auto applies) {
     for (const auto& k : preset_keys) {
       const std::string dotted = std::string("law.") + k.key;
-      if (!applies(k) && c.was_set(dotted))
+      // A key at its documented default is tolerated: an effective_case.toml
+      // written by a run lists every key, and a crush reloads the compact's.
+      if (!applies(k) && c.was_set(dotted) && c.real(dotted) != std::get<double>(c.schema().find_key(dotted)->default_value))
         throw case_error(c, dotted,
                          "does not apply to law.family = \"" + family + "\"; remove it" +
                              (family == "tabulated" ? " (a tabulated law takes every parameter from law.file)" : ""));

@@ -15,6 +15,7 @@
 #include "dem/engine/engine.h"
 #include "dem/law/law_case.h"
 #include "dem/stages/die_fill.h"
+#include "dem/stages/stage_common.h"
 
 namespace greenbody::dem {
 
@@ -94,18 +95,58 @@ config::Schema die_compaction_schema() {
       .integer("threads", 1, "OpenMP threads (1: bitwise reproducible; results are the same for any count)",
                Range::at_least(1))
       .integer("record_every", 100, "a row of compaction.csv every this many steps", Range::at_least(1))
-      .integer("report_every", 0, "a progress line every this many steps; 0 = every 5000", Range::at_least(0));
+      .integer("report_every", 0, "a progress line every this many steps; 0 = every 5000", Range::at_least(0))
+      .integer("checkpoint_every", 0, "also write state/last.ckpt every this many steps (0: only at the end of "
+               "each stage, state/<stage>.ckpt); --resume continues from state/last.ckpt", Range::at_least(0))
+      .integer("vtu_every", 0, "particles and contacts as VTU (particles.pvd, contacts.pvd) every this many steps; "
+               "0 = none", Range::at_least(0));
   return s;
+}
+
+EngineSettings die_engine_settings(const config::Case& c, double time_step, const Eigen::Vector3d& gravity) {
+  EngineSettings s;
+  s.skin = c.real("run.skin_over_radius") * c.real("powder.radius_m");
+  s.gravity = gravity;
+  s.particle_friction = c.real("powder.friction");
+  s.particle_bonding = true;
+  s.stiffness_approach_over_radius = c.real("run.stiffness_approach_over_radius");
+  s.rayleigh_fraction_limit = std::max(0.3, c.real("run.rayleigh_fraction"));
+  s.time_step = time_step;
+  return s;
+}
+
+double die_time_step(const config::Case& c, const Particles& particles) {
+  if (c.real("run.time_step_s") > 0) return c.real("run.time_step_s");
+  const TimeStepLimits limits =
+      time_step_limits(make_contact_law(c), particles, c.real("run.stiffness_approach_over_radius"));
+  return std::min(c.real("run.rayleigh_fraction") * limits.rayleigh_time, 0.5 * limits.oscillator_limit);
 }
 
 namespace {
 
 enum WallIndex : std::size_t { lower_punch = 0, upper_punch = 1, die_wall = 2 };
 
-// Everything one stage driver needs; the stages below share it.
+// Thrown when --stop-after-steps is reached (after the checkpoint is written).
+struct Stopped {};
+
+template <class V>
+void visit_result(V&& f, DieCompactionResult& r) {
+  f(r.particles, r.seed, r.time_step, r.fill_density, r.settled_bed_density, r.fill_smallest_gap,
+    r.settled_largest_overlap_over_radius, r.fill_sweeps, r.settle_steps, r.settle_kinetic_to_work);
+  f(r.compact_density, r.compact_height, r.max_punch_pressure, r.max_kinetic_to_work, r.compact_kinetic_to_work,
+    r.hold_steps, r.rest_upper_force, r.rest_lower_force, r.rest_die_force, r.weight, r.curve_density,
+    r.curve_pressure);
+  f(r.unload_density, r.spring_back_unload, r.eject_density, r.spring_back_axial, r.spring_back_radial,
+    r.compact_intact_bonds, r.unload_intact_bonds, r.eject_intact_bonds, r.eject_opening_steps, r.wall_time);
+}
+
+// Everything one stage driver needs; the stages below share it. Every loop
+// keeps its state in members, so a checkpoint taken at the end of an
+// iteration resumes at the top of the next one.
 class DieRun {
  public:
-  DieRun(const config::Case& c, const io::OutputDir& out, bool print) : c_(c), out_(out), print_(print) {}
+  DieRun(const config::Case& c, const io::OutputDir& out, bool print, const RunControl& control)
+      : c_(c), out_(out), print_(print), control_(control), vtu_(out.dir()) {}
 
   DieCompactionResult run(const std::string& command);
 
@@ -115,14 +156,30 @@ class DieRun {
   void unload();
   void eject();
 
-  // One engine step plus local damping and the bookkeeping of work.
+  // One engine step plus local damping and the bookkeeping of work; then
+  // the periodic checkpoint and VTU output.
   void step();
+  void after_step(const char* stage);
   void record(const char* stage, bool force = false);
   void progress(const char* stage, long step, long expected_steps);
   void start_stage() {
     stage_work_ = 0;
     stage_step_ = 0;
+    phase_ = 0;
+    loop_ = 0;
+    stage_start_ = std::chrono::steady_clock::now();
+    stage_started_ = 1;
   }
+  // True once: the stage resumed from a checkpoint skips its set-up.
+  bool resuming() {
+    const bool r = resuming_;
+    resuming_ = false;
+    return r;
+  }
+  EngineSettings engine_settings(double time_step) const;
+  void fields(binary::Writer* w, binary::Reader* rd);
+  void checkpoint(const std::string& file);
+  void restore();
 
   double relative_density_between_punches() const {
     const auto& w = engine_->walls();
@@ -150,14 +207,6 @@ class DieRun {
     const double H = 2 * mean_height(), Rc = std::sqrt(2 * mean_squared_axis_distance());
     return particle_relative_density_ * solid_volume_ / (M_PI * Rc * Rc * H);
   }
-  // Granule-granule contacts holding an intact bond (what keeps a compact together).
-  long intact_bonds() const {
-    const ContactLists& L = engine_->lists();
-    long n = 0;
-    for (std::size_t e = 0; e < L.pair_entries(); ++e)
-      n += L.pair_history(static_cast<ContactLists::Index>(e)).bond == BondState::intact;
-    return n;
-  }
   // Gap between the die wall and the outermost granule [m].
   double radial_gap() const {
     const Particles& P = engine_->particles();
@@ -182,9 +231,11 @@ class DieRun {
   const config::Case& c_;
   const io::OutputDir& out_;
   bool print_;
+  RunControl control_;
   DieCompactionResult r_;
   std::unique_ptr<Engine> engine_;
-  std::unique_ptr<io::CsvWriter> csv_;
+  std::unique_ptr<stages::CurveTable> curve_;
+  stages::VtuSeries vtu_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point stage_start_ = start_;
   double die_radius_ = 0, particle_relative_density_ = 0, solid_volume_ = 0, mean_radius_ = 0, total_mass_ = 0;
@@ -196,152 +247,185 @@ class DieRun {
   Vec3 gravity_ = Vec3::Zero();
   double stage_work_ = 0;  // work of the punches and of gravity on the granules in this stage [J]
   long stage_step_ = 0;
-  long record_every_ = 1, report_every_ = 0;
+  long record_every_ = 1, report_every_ = 0, checkpoint_every_ = 0, vtu_every_ = 0;
+  // Loop state of the running stage (see the stages).
+  int stage_index_ = 0;      // index into stage_names
+  int phase_ = 0;            // compact: 0 travel, 1 hold; eject: 1 once the die is open
+  long loop_ = 0;            // iteration counter of the current loop
+  double stage_value_ = 0;   // compact: H0; unload: the free force
+  double previous_wall_time_ = 0;  // of the run before a resume
+  int stage_started_ = 0;    // 1: the checkpoint is inside the stage (resume skips its set-up)
+  bool resuming_ = false;
 };
+
+void DieRun::fields(binary::Writer* w, binary::Reader* rd) {
+  visit_result([&](auto&... x) { stages::visit_fields(w, rd, x...); }, r_);
+  stages::visit_fields(w, rd, die_radius_, particle_relative_density_, solid_volume_, mean_radius_, total_mass_,
+                       local_damping_, cubed_radii_, ejected_, compact_mean_height_,
+                       compact_mean_squared_axis_distance_, gravity_, stage_work_, stage_step_, stage_index_, phase_,
+                       loop_, stage_value_, stage_started_);
+  double wall_time = previous_wall_time_ + elapsed();
+  stages::visit_fields(w, rd, wall_time);
+  if (rd) previous_wall_time_ = wall_time;
+  if (w) vtu_.save(*w);
+  else vtu_.load(*rd);
+}
+
+void DieRun::checkpoint(const std::string& file) {
+  std::vector<double> specimen;
+  if (ejected_ && r_.eject_density > 0)
+    specimen = {r_.compact_height * (1 + r_.spring_back_axial), die_radius_ * (1 + r_.spring_back_radial)};
+  stages::write_checkpoint(out_.path_of("state") / file,
+                           {"compact", c_.sha256(), stage_names[stage_index_], specimen},
+                           [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, *curve_, *engine_);
+  // The curve so far beside it: complete up to this point, rewritten whole later.
+  curve_->write(out_.path_of("compaction.csv"));
+}
+
+EngineSettings DieRun::engine_settings(double time_step) const {
+  return die_engine_settings(c_, time_step, gravity_);
+}
+
+void DieRun::restore() {
+  const auto path = out_.path_of("state") / "last.ckpt";
+  // The engine needs the time step before its state: read the driver fields
+  // first (the checkpoint is read once more into the engine).
+  stages::read_checkpoint(path, {"compact", c_.sha256(), "", {}},
+                          [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, curve_.get(), nullptr);
+  engine_ = std::make_unique<Engine>(make_contact_law(c_), Particles{}, std::vector<Wall>{},
+                                     engine_settings(r_.time_step));
+  stages::read_checkpoint(path, {"compact", c_.sha256(), "", {}},
+                          [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, curve_.get(), engine_.get());
+  resuming_ = stage_started_ != 0;
+  if (print_)
+    std::printf("resume: %s at step %ld of stage %s (%zu rows of compaction.csv kept)\n", path.c_str(),
+                engine_->steps_done(), stage_names[stage_index_], curve_->rows());
+}
 
 void DieRun::step() {
   Engine& e = *engine_;
   const double dt = e.settings().time_step;
   e.step();
-  Particles& P = e.particles();
-  // Work done on the granules in this step: by each moving wall (minus the
-  // force on the wall times its velocity) and by gravity.
-  for (const Wall& w : e.walls()) stage_work_ -= dt * w.force.dot(w.velocity);
-  for (std::size_t i = 0; i < P.size(); ++i) stage_work_ += dt * P.mass[i] * gravity_.dot(P.velocity[i]);
-  if (local_damping_ > 0) {
-    // Cundall's local damping: a force -alpha |F_k| sign(v_k) per component,
-    // which removes energy from oscillation but not from steady motion under a
-    // steady load, applied as an impulse over the step that never reverses the
-    // velocity.
-    const auto damp = [&](double& v, double f, double inverse_inertia) {
-      const double dv = local_damping_ * std::abs(f) * inverse_inertia * dt;
-      v = std::abs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
-    };
-    for (std::size_t i = 0; i < P.size(); ++i)
-      for (int k = 0; k < 3; ++k) {
-        damp(P.velocity[i][k], P.force[i][k], P.inverse_mass[i]);
-        damp(P.angular_velocity[i][k], P.torque[i][k], P.inverse_inertia[i]);
-      }
-  }
+  stage_work_ += stages::step_work(e, gravity_);
+  stages::apply_local_damping(e.particles(), local_damping_, dt);
   ++stage_step_;
+}
+
+void DieRun::after_step(const char* stage) {
+  const long n = engine_->steps_done();
+  if (vtu_every_ > 0 && n % vtu_every_ == 0) vtu_.write(*engine_, stage);
+  const bool stop = control_.stop_after_steps > 0 && n >= control_.stop_after_steps;
+  if ((checkpoint_every_ > 0 && n % checkpoint_every_ == 0) || stop) checkpoint("last.ckpt");
+  if (stop) throw Stopped{};
 }
 
 void DieRun::record(const char* stage, bool force) {
   if (!force && stage_step_ % record_every_ != 0) return;
   const auto& w = engine_->walls();
   const double D = ejected_ ? free_compact_density() : relative_density_between_punches();
-  csv_->row({engine_->time(), -w[upper_punch].displacement.z(), D, upper_force(),
-             lower_force(), die_force(), kinetic_to_work(), stage});
+  curve_->add({engine_->time(), -w[upper_punch].displacement.z(), D, upper_force(), lower_force(), die_force(),
+               kinetic_to_work()},
+              stage);
 }
 
 void DieRun::progress(const char* stage, long step, long expected_steps) {
   if (!print_ || report_every_ == 0 || step % report_every_ != 0) return;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count();
-  const double eta = step > 0 && expected_steps > step ? seconds * double(expected_steps - step) / double(step) : 0;
   std::printf("%-8s step %9ld  D %.4f  F_upper %11.4e N  KE/W %9.2e  ETA %7.1f s\n", stage, step,
-              relative_density_between_punches(), upper_force(), kinetic_to_work(), eta);
+              relative_density_between_punches(), upper_force(), kinetic_to_work(),
+              stages::eta_seconds(seconds, step, expected_steps));
   std::fflush(stdout);
 }
 
 void DieRun::fill() {
-  const double R = c_.real("powder.radius_m");
-  SizeDistribution sizes;
-  sizes.kind = c_.string("powder.size_distribution") == "log_normal" ? SizeDistribution::Kind::log_normal
-                                                                     : SizeDistribution::Kind::monodisperse;
-  sizes.radius = R;
-  sizes.log_sigma = c_.real("powder.log_sigma");
-  sizes.max_size_ratio = c_.real("powder.max_size_ratio");
-  die_radius_ = c_.real("die.radius_m");
-  particle_relative_density_ = c_.real("powder.particle_relative_density");
-  const double D_fill = c_.real("fill.relative_density");
-  if (D_fill >= particle_relative_density_)
-    throw case_error(c_, "fill.relative_density", "must be below powder.particle_relative_density (a fill packs "
-                                                  "whole granules)");
-  r_.seed = static_cast<unsigned long>(c_.integer("fill.seed"));
+  if (!resuming()) {
+    const double R = c_.real("powder.radius_m");
+    SizeDistribution sizes;
+    sizes.kind = c_.string("powder.size_distribution") == "log_normal" ? SizeDistribution::Kind::log_normal
+                                                                       : SizeDistribution::Kind::monodisperse;
+    sizes.radius = R;
+    sizes.log_sigma = c_.real("powder.log_sigma");
+    sizes.max_size_ratio = c_.real("powder.max_size_ratio");
+    die_radius_ = c_.real("die.radius_m");
+    particle_relative_density_ = c_.real("powder.particle_relative_density");
+    const double D_fill = c_.real("fill.relative_density");
+    if (D_fill >= particle_relative_density_)
+      throw case_error(c_, "fill.relative_density", "must be below powder.particle_relative_density (a fill packs "
+                                                    "whole granules)");
+    r_.seed = static_cast<unsigned long>(c_.integer("fill.seed"));
 
-  // N from the fill height or the fill height from N: D_fill = D_part V_solid / (pi R_die^2 H).
-  long count = c_.integer("fill.count");
-  double H = c_.real("die.fill_height_m");
-  if ((count > 0) == (H > 0))
-    throw case_error(c_, "fill.count", "give exactly one of fill.count and die.fill_height_m (the other is 0)");
-  std::vector<double> radii;
-  if (count == 0) {
-    // Mean granule volume of the distribution, from a large sample of it.
-    const auto sample = draw_radii(sizes, 10000, r_.seed);
-    const double v_mean = solid_volume(sample) / 10000.0;
-    count = std::lround(D_fill / particle_relative_density_ * M_PI * die_radius_ * die_radius_ * H / v_mean);
-    if (count < 1) throw case_error(c_, "die.fill_height_m", "holds no granule at the fill density");
+    // N from the fill height or the fill height from N: D_fill = D_part V_solid / (pi R_die^2 H).
+    long count = c_.integer("fill.count");
+    double H = c_.real("die.fill_height_m");
+    if ((count > 0) == (H > 0))
+      throw case_error(c_, "fill.count", "give exactly one of fill.count and die.fill_height_m (the other is 0)");
+    std::vector<double> radii;
+    if (count == 0) {
+      // Mean granule volume of the distribution, from a large sample of it.
+      const auto sample = draw_radii(sizes, 10000, r_.seed);
+      const double v_mean = solid_volume(sample) / 10000.0;
+      count = std::lround(D_fill / particle_relative_density_ * M_PI * die_radius_ * die_radius_ * H / v_mean);
+      if (count < 1) throw case_error(c_, "die.fill_height_m", "holds no granule at the fill density");
+    }
+    radii = draw_radii(sizes, static_cast<std::size_t>(count), r_.seed);
+    solid_volume_ = solid_volume(radii);
+    // The cavity height that gives exactly D_fill for these granules.
+    H = particle_relative_density_ * solid_volume_ / (D_fill * M_PI * die_radius_ * die_radius_);
+    const DieCavity cavity{die_radius_, 0.0, H};
+    RandomPacking packing;
+    try {
+      packing = pack_randomly(radii, cavity, r_.seed);
+    } catch (const std::runtime_error& e) {
+      throw case_error(c_, "fill.relative_density", e.what());
+    }
+    r_.fill_sweeps = packing.sweeps;
+    r_.fill_smallest_gap = packing.smallest_gap;
+    r_.particles = count;
+    r_.fill_density = particle_relative_density_ * solid_volume_ / cavity.volume();
+
+    // The engine: granule density rho_th D_part, times the mass scaling (inertia only).
+    const double density = c_.real("powder.theoretical_density_kg_per_m3") * particle_relative_density_ *
+                           c_.real("run.mass_scaling");
+    Particles particles;
+    for (std::size_t i = 0; i < radii.size(); ++i) particles.add(packing.centres[i], radii[i], density);
+    mean_radius_ = 0;
+    for (const double r : radii) mean_radius_ += r / double(radii.size());
+    cubed_radii_ = 0;
+    for (const double r : radii) cubed_radii_ += r * r * r;
+    total_mass_ = 0;
+    for (const double m : particles.mass) total_mass_ += m;
+
+    const double mu_punch = c_.real("die.punch_friction");
+    std::vector<Wall> walls{Wall::plane("lower_punch", Vec3::Zero(), Vec3::UnitZ(), mu_punch),
+                            Wall::plane("upper_punch", Vec3(0, 0, H), -Vec3::UnitZ(), mu_punch),
+                            Wall::die("die", Vec3::Zero(), die_radius_, c_.real("die.wall_friction"))};
+    const ContactLaw law = make_contact_law(c_);
+    // Mass scaling must not make the powder heavier: gravity is divided by it,
+    // so the weight the punches carry is the physical one.
+    gravity_ = Vec3(0, 0, -c_.real("run.gravity_m_per_s2") / c_.real("run.mass_scaling"));
+    const double dt = die_time_step(c_, particles);
+    r_.time_step = dt;
+    local_damping_ = c_.real("run.local_damping");
+    engine_ = std::make_unique<Engine>(law, std::move(particles), std::move(walls), engine_settings(dt));
+    try {
+      engine_->setup();
+    } catch (const std::invalid_argument& e) {
+      throw case_error(c_, "run.time_step_s", e.what());
+    }
+    r_.weight = total_mass_ * gravity_.norm();
+    // Settle under gravity with the upper punch at the fill height (the cavity
+    // is struck off level with the die top, as in a die fill).
+    start_stage();
+    record("fill", true);
   }
-  radii = draw_radii(sizes, static_cast<std::size_t>(count), r_.seed);
-  solid_volume_ = solid_volume(radii);
-  // The cavity height that gives exactly D_fill for these granules.
-  H = particle_relative_density_ * solid_volume_ / (D_fill * M_PI * die_radius_ * die_radius_);
-  const DieCavity cavity{die_radius_, 0.0, H};
-  RandomPacking packing;
-  try {
-    packing = pack_randomly(radii, cavity, r_.seed);
-  } catch (const std::runtime_error& e) {
-    throw case_error(c_, "fill.relative_density", e.what());
-  }
-  r_.fill_sweeps = packing.sweeps;
-  r_.fill_smallest_gap = packing.smallest_gap;
-  r_.particles = count;
-  r_.fill_density = particle_relative_density_ * solid_volume_ / cavity.volume();
-
-  // The engine: granule density rho_th D_part, times the mass scaling (inertia only).
-  const double density = c_.real("powder.theoretical_density_kg_per_m3") * particle_relative_density_ *
-                         c_.real("run.mass_scaling");
-  Particles particles;
-  for (std::size_t i = 0; i < radii.size(); ++i) particles.add(packing.centres[i], radii[i], density);
-  mean_radius_ = 0;
-  for (const double r : radii) mean_radius_ += r / double(radii.size());
-  cubed_radii_ = 0;
-  for (const double r : radii) cubed_radii_ += r * r * r;
-  total_mass_ = 0;
-  for (const double m : particles.mass) total_mass_ += m;
-
-  const double mu_punch = c_.real("die.punch_friction");
-  std::vector<Wall> walls{Wall::plane("lower_punch", Vec3::Zero(), Vec3::UnitZ(), mu_punch),
-                          Wall::plane("upper_punch", Vec3(0, 0, H), -Vec3::UnitZ(), mu_punch),
-                          Wall::die("die", Vec3::Zero(), die_radius_, c_.real("die.wall_friction"))};
-  const ContactLaw law = make_contact_law(c_);
-  EngineSettings s;
-  s.skin = c_.real("run.skin_over_radius") * R;
-  // Mass scaling must not make the powder heavier: gravity is divided by it,
-  // so the weight the punches carry is the physical one.
-  gravity_ = Vec3(0, 0, -c_.real("run.gravity_m_per_s2") / c_.real("run.mass_scaling"));
-  s.gravity = gravity_;
-  s.particle_friction = c_.real("powder.friction");
-  s.particle_bonding = true;
-  s.stiffness_approach_over_radius = c_.real("run.stiffness_approach_over_radius");
-  const TimeStepLimits limits = time_step_limits(law, particles, s.stiffness_approach_over_radius);
-  const double fraction = c_.real("run.rayleigh_fraction");
-  s.rayleigh_fraction_limit = std::max(0.3, fraction);
-  s.time_step = c_.real("run.time_step_s") > 0
-                    ? c_.real("run.time_step_s")
-                    : std::min(fraction * limits.rayleigh_time, 0.5 * limits.oscillator_limit);
-  r_.time_step = s.time_step;
-  local_damping_ = c_.real("run.local_damping");
-  engine_ = std::make_unique<Engine>(law, std::move(particles), std::move(walls), s);
-  try {
-    engine_->setup();
-  } catch (const std::invalid_argument& e) {
-    throw case_error(c_, "run.time_step_s", e.what());
-  }
-  r_.weight = total_mass_ * gravity_.norm();
-
-  // Settle under gravity with the upper punch at the fill height (the cavity
-  // is struck off level with the die top, as in a die fill).
-  start_stage();
-  stage_start_ = std::chrono::steady_clock::now();
   const long min_steps = c_.integer("fill.settle_min_steps"), max_steps = c_.integer("fill.settle_max_steps");
   const double settled = c_.real("fill.settle_kinetic_to_work");
-  record("fill", true);
   while (stage_step_ < max_steps) {
     step();
     record("fill");
     progress("fill", stage_step_, max_steps);
     if (stage_step_ >= min_steps && kinetic_to_work() < settled) break;
+    after_step("fill");
   }
   record("fill", true);
   const Particles& P = engine_->particles();
@@ -371,15 +455,17 @@ void DieRun::compact() {
   const double D_target = c_.real("compact.target_relative_density");
   const double P_target = c_.real("compact.target_pressure_Pa");
   const double area = M_PI * die_radius_ * die_radius_;
-  if (D_target <= relative_density_between_punches())
-    throw case_error(c_, "compact.target_relative_density", "is not above the fill density");
-  const double H0 = punch.point.z();
+  if (!resuming()) {
+    if (D_target <= relative_density_between_punches())
+      throw case_error(c_, "compact.target_relative_density", "is not above the fill density");
+    start_stage();
+    stage_value_ = punch.point.z();  // H0
+    punch.velocity = Vec3(0, 0, -v);
+  }
+  const double H0 = stage_value_;
   const double H_target = particle_relative_density_ * solid_volume_ / (D_target * area);
   const long expected = std::lround((H0 - H_target) / (v * engine_->settings().time_step));
-  start_stage();
-  stage_start_ = std::chrono::steady_clock::now();
-  punch.velocity = Vec3(0, 0, -v);
-  while (true) {
+  while (phase_ == 0) {
     step();
     record("compact");
     progress("compact", stage_step_, expected);
@@ -393,25 +479,34 @@ void DieRun::compact() {
       r_.curve_density.push_back(D);
       r_.curve_pressure.push_back(pressure);
     }
-    if (D >= D_target || (P_target > 0 && pressure >= P_target)) break;
-    if (stage_step_ > 100 * expected + 1000)
+    if (D >= D_target || (P_target > 0 && pressure >= P_target)) {
+      punch.velocity.setZero();
+      r_.compact_density = relative_density_between_punches();
+      r_.compact_height = punch.point.z() - engine_->walls()[lower_punch].point.z();
+      r_.compact_kinetic_to_work = kinetic_to_work();
+      record("compact", true);
+      phase_ = 1;
+      loop_ = 0;
+    } else if (stage_step_ > 100 * expected + 1000) {
       throw case_error(c_, "compact.target_relative_density", "not reached (the punch went past its expected travel)");
+    }
+    after_step("compact");
   }
-  punch.velocity.setZero();
-  r_.compact_density = relative_density_between_punches();
-  r_.compact_height = punch.point.z() - engine_->walls()[lower_punch].point.z();
-  r_.compact_kinetic_to_work = kinetic_to_work();
-  record("compact", true);
   // Hold until at rest, so the forces on the walls balance the weight.
   const long hold_min = c_.integer("compact.hold_min_steps"), hold_max = c_.integer("compact.hold_max_steps");
   const double rest = c_.real("compact.rest_kinetic_to_work");
-  for (long k = 0; k < std::max(hold_min, hold_max); ++k) {
+  for (; loop_ < std::max(hold_min, hold_max); ++loop_) {
     step();
     record("compact");
-    if (k + 1 >= hold_min && kinetic_to_work() < rest) break;
+    if (loop_ + 1 >= hold_min && kinetic_to_work() < rest) break;
+    if (loop_ + 1 < std::max(hold_min, hold_max)) {
+      ++loop_;  // the checkpoint must see the next iteration's counter
+      after_step("compact");
+      --loop_;
+    }
   }
   r_.hold_steps = stage_step_;
-  r_.compact_intact_bonds = intact_bonds();
+  r_.compact_intact_bonds = engine_->intact_bonds();
   record("compact", true);
   r_.rest_upper_force = upper_force();
   r_.rest_lower_force = lower_force();
@@ -420,36 +515,39 @@ void DieRun::compact() {
   compact_mean_squared_axis_distance_ = mean_squared_axis_distance();
   if (print_)
     std::printf("compact: D %.4f at punch gap %.6g m, max pressure %.6g Pa, max KE/W %.3g; at rest F_upper %.6g N, "
-                "F_lower %.6g N, F_die %.6g N, weight %.3g N\n",
+                "F_lower %.6g N, F_die %.6g N, weight %.3g N, %ld intact bonds\n",
                 r_.compact_density, r_.compact_height, r_.max_punch_pressure, r_.max_kinetic_to_work,
-                r_.rest_upper_force, r_.rest_lower_force, r_.rest_die_force, r_.weight);
+                r_.rest_upper_force, r_.rest_lower_force, r_.rest_die_force, r_.weight, r_.compact_intact_bonds);
 }
 
 void DieRun::unload() {
   Wall& punch = engine_->walls()[upper_punch];
   const long max_steps = c_.integer("unload.max_steps");
-  start_stage();
-  stage_start_ = std::chrono::steady_clock::now();
-  punch.velocity = Vec3(0, 0, c_.real("unload.punch_speed_m_per_s"));
-  // Retract until the compact no longer pushes on the punch (walls do not
-  // bond): until the force is below a small fraction of the force at rest
-  // (the last contacts let go slowly as the damped compact follows).
-  const double free_force = c_.real("unload.free_force_fraction") * std::max(upper_force(), 0.0);
+  if (!resuming()) {
+    start_stage();
+    punch.velocity = Vec3(0, 0, c_.real("unload.punch_speed_m_per_s"));
+    // Retract until the compact no longer pushes on the punch (walls do not
+    // bond): until the force is below a small fraction of the force at rest
+    // (the last contacts let go slowly as the damped compact follows).
+    stage_value_ = c_.real("unload.free_force_fraction") * std::max(upper_force(), 0.0);
+  }
+  const double free_force = stage_value_;
   while (upper_force() > free_force) {
     if (stage_step_ >= max_steps) throw case_error(c_, "unload.max_steps", "reached before the punch force fell to 0");
     step();
     record("unload");
     progress("unload", stage_step_, max_steps);
+    if (upper_force() > free_force) after_step("unload");
   }
   punch.velocity.setZero();
   record("unload", true);
   const double H = punch.point.z() - engine_->walls()[lower_punch].point.z();
   r_.unload_density = relative_density_between_punches();
   r_.spring_back_unload = (H - r_.compact_height) / r_.compact_height;
-  r_.unload_intact_bonds = intact_bonds();
+  r_.unload_intact_bonds = engine_->intact_bonds();
   if (print_)
-    std::printf("unload: free at punch gap %.6g m after %ld steps: spring-back %.4f %%, D %.4f\n", H, stage_step_,
-                100 * r_.spring_back_unload, r_.unload_density);
+    std::printf("unload: free at punch gap %.6g m after %ld steps: spring-back %.4f %%, D %.4f, %ld intact bonds\n", H,
+                stage_step_, 100 * r_.spring_back_unload, r_.unload_density, r_.unload_intact_bonds);
 }
 
 void DieRun::eject() {
@@ -459,29 +557,34 @@ void DieRun::eject() {
   // against bonds of about 1 MPa) as a shock that blows the compact apart, which
   // a die ejection (the compact pushed out gradually) does not do.
   auto& walls = engine_->walls();
-  walls[upper_punch].point.z() += 1e3 * die_radius_;
-  ejected_ = true;
-  start_stage();
-  stage_start_ = std::chrono::steady_clock::now();
+  if (!resuming()) {
+    walls[upper_punch].point.z() += 1e3 * die_radius_;
+    ejected_ = true;
+    start_stage();
+  }
   const double opening_speed = c_.real("eject.die_opening_speed_m_per_s");
   const double dt = engine_->settings().time_step;
   const long steps = c_.integer("eject.steps");
   const double skin = engine_->settings().skin;
-  bool die_open = false;
-  for (long k = 0; k < steps || !die_open; ++k) {
-    if (!die_open) {
+  for (; loop_ < steps || phase_ == 0; ++loop_) {
+    if (phase_ == 0) {
       walls[die_wall].radius += opening_speed * dt;
       // Open when nothing can touch it any more (a gap wider than the skin).
       if (walls[die_wall].radius > die_radius_ + skin && std::abs(die_force()) == 0 && radial_gap() > skin) {
         walls[die_wall].radius *= 1e3;
-        die_open = true;
+        phase_ = 1;
         r_.eject_opening_steps = stage_step_;
       }
     }
     step();
     record("eject");
     progress("eject", stage_step_, steps);
-    if (k > 100 * steps + 1000000) throw case_error(c_, "eject.die_opening_speed_m_per_s", "the die never came free");
+    if (loop_ > 100 * steps + 1000000) throw case_error(c_, "eject.die_opening_speed_m_per_s", "the die never came free");
+    if (loop_ + 1 < steps || phase_ == 0) {
+      ++loop_;
+      after_step("eject");
+      --loop_;
+    }
   }
   record("eject", true);
   // Spring-back from the size statistics of the granules' centres, against
@@ -492,10 +595,12 @@ void DieRun::eject() {
   r_.spring_back_axial = top / r_.compact_height - 1;
   r_.spring_back_radial = rim / die_radius_ - 1;
   r_.eject_density = particle_relative_density_ * solid_volume_ / (M_PI * rim * rim * top);
-  r_.eject_intact_bonds = intact_bonds();
+  r_.eject_intact_bonds = engine_->intact_bonds();
   if (print_)
-    std::printf("eject: height %.6g m, radius %.6g m: axial spring-back %.4f %%, radial %.4f %%, D %.4f\n", top, rim,
-                100 * r_.spring_back_axial, 100 * r_.spring_back_radial, r_.eject_density);
+    std::printf("eject: height %.6g m, radius %.6g m: axial spring-back %.4f %%, radial %.4f %%, D %.4f, %ld intact "
+                "bonds\n",
+                top, rim, 100 * r_.spring_back_axial, 100 * r_.spring_back_radial, r_.eject_density,
+                r_.eject_intact_bonds);
 }
 
 DieCompactionResult DieRun::run(const std::string& command) {
@@ -509,21 +614,47 @@ DieCompactionResult DieRun::run(const std::string& command) {
   record_every_ = c_.integer("run.record_every");
   report_every_ = c_.integer("run.report_every");
   if (report_every_ == 0) report_every_ = 5000;
-  out_.write_effective_case(c_, command);
-  csv_ = std::make_unique<io::CsvWriter>(
-      out_.path_of("compaction.csv"),
+  checkpoint_every_ = c_.integer("run.checkpoint_every");
+  vtu_every_ = c_.integer("run.vtu_every");
+  curve_ = std::make_unique<stages::CurveTable>(
       std::vector<std::string>{"time_s", "punch_displacement_m", "relative_density", "upper_punch_force_N",
-                               "lower_punch_force_N", "die_wall_force_N", "kinetic_to_work", "stage"});
-  csv_->comment("greenbody-dem compact, law.family = " + c_.string("law.family") +
-                "; punch_displacement_m: upper punch travel, down > 0; punch forces compressive > 0; "
-                "die_wall_force_N: friction the die carries, > 0 holding the powder up; kinetic_to_work: kinetic "
-                "energy / work of the punches and gravity in the stage");
-  fill();
-  if (stages.size() > 1) compact();
-  if (stages.size() > 2) unload();
-  if (stages.size() > 3) eject();
-  csv_->commit();
-  r_.wall_time = elapsed();
+                               "lower_punch_force_N", "die_wall_force_N", "kinetic_to_work"},
+      "greenbody-dem compact, law.family = " + c_.string("law.family") +
+          "; punch_displacement_m: upper punch travel, down > 0; punch forces compressive > 0; "
+          "die_wall_force_N: friction the die carries, > 0 holding the powder up; kinetic_to_work: kinetic "
+          "energy / work of the punches and gravity in the stage");
+  // A resumed run keeps the effective case of the run it continues.
+  if (control_.resume) restore();
+  if (!control_.resume || !std::filesystem::exists(out_.path_of(io::effective_case_file)))
+    out_.write_effective_case(c_, command);
+  const int first = stage_index_;
+  try {
+    for (int k = first; k < static_cast<int>(stages.size()); ++k) {
+      stage_index_ = k;
+      if (k == 0) fill();
+      if (k == 1) compact();
+      if (k == 2) unload();
+      if (k == 3) eject();
+      // The state at the end of every stage (a crush starts from eject.ckpt).
+      // Written before the next stage starts: it resumes at that stage's top.
+      stage_started_ = 0;
+      if (k + 1 < static_cast<int>(stages.size())) {
+        stage_index_ = k + 1;
+        checkpoint(std::string(stage_names[k]) + ".ckpt");
+        checkpoint("last.ckpt");
+      } else {
+        checkpoint(std::string(stage_names[k]) + ".ckpt");
+      }
+    }
+  } catch (const Stopped&) {
+    r_.stopped = true;
+    r_.wall_time = previous_wall_time_ + elapsed();
+    if (print_)
+      std::printf("stopped after step %ld (--stop-after-steps); continue with --resume\n", engine_->steps_done());
+    return r_;
+  }
+  curve_->write(out_.path_of("compaction.csv"));
+  r_.wall_time = previous_wall_time_ + elapsed();
 
   io::JsonObject summary;
   summary.add("tool", cli::version_string("greenbody-dem compact"))
@@ -559,7 +690,10 @@ DieCompactionResult DieRun::run(const std::string& command) {
         .add("spring_back_axial", r_.spring_back_axial)
         .add("spring_back_radial", r_.spring_back_radial)
         .add("eject_die_opening_steps", r_.eject_opening_steps)
-        .add("eject_intact_bonds", r_.eject_intact_bonds);
+        .add("eject_intact_bonds", r_.eject_intact_bonds)
+        .add("eject_compact_height_m", r_.compact_height * (1 + r_.spring_back_axial))
+        .add("eject_compact_radius_m", die_radius_ * (1 + r_.spring_back_radial));
+  summary.add("bond_breaks", engine_->bond_breaks());
   summary.add("case_sha256", c_.sha256()).add("wall_time_s", r_.wall_time);
   out_.write("summary.json", summary.str());
   return r_;
@@ -568,15 +702,18 @@ DieCompactionResult DieRun::run(const std::string& command) {
 }  // namespace
 
 DieCompactionResult run_die_compaction(const config::Case& c, const io::OutputDir& out, const std::string& command,
-                                       bool print_progress) {
-  DieRun run(c, out, print_progress);
+                                       bool print_progress, const RunControl& control) {
+  DieRun run(c, out, print_progress, control);
   return run.run(command);
 }
 
-int run_compact(const config::Case& c, const io::OutputDir& out, const std::string& command) {
-  run_die_compaction(c, out, command, true);
-  std::printf("compact: wrote %s, %s, %s\n", out.path_of("compaction.csv").c_str(),
-              out.path_of("summary.json").c_str(), out.path_of(io::effective_case_file).c_str());
+int run_compact(const config::Case& c, const io::OutputDir& out, const std::string& command,
+                const RunControl& control) {
+  const DieCompactionResult r = run_die_compaction(c, out, command, true, control);
+  if (r.stopped) return 0;
+  std::printf("compact: wrote %s, %s, %s, %s\n", out.path_of("compaction.csv").c_str(),
+              out.path_of("summary.json").c_str(), out.path_of(io::effective_case_file).c_str(),
+              (out.path_of("state") / "<stage>.ckpt").c_str());
   return 0;
 }
 

@@ -13,6 +13,11 @@
 //            speed until it is free of the compact and is then removed; the
 //            compact relaxes on the lower punch.
 //
+// Checkpoints: DIR/state/<stage>.ckpt at the end of every stage (the state
+// from which the next stage, or a crush, starts), DIR/state/last.ckpt every
+// run.checkpoint_every steps and at stage ends; --resume continues from
+// last.ckpt bit for bit (one thread) and rewrites compaction.csv whole.
+//
 // Outputs in --out: compaction.csv (one row every run.record_every steps and
 // at each stage's ends), summary.json (densities after each stage,
 // spring-back, forces at rest, seed, N, wall time, case_sha256 = hash of the
@@ -40,12 +45,23 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "common/atomic_file.h"
 #include "common/case_file.h"
 
 namespace greenbody::dem {
 
 config::Schema die_compaction_schema();
+
+// The engine settings of a compact case (skin, friction, bonding, stable-step
+// rule); a crush starting from that compact uses the same.
+struct EngineSettings;
+EngineSettings die_engine_settings(const config::Case& compact_case, double time_step, const Eigen::Vector3d& gravity);
+// The automatic time step of a compact case for these granules (run.time_step_s,
+// or min(rayleigh_fraction T_R, half the oscillator bound)).
+struct Particles;
+double die_time_step(const config::Case& compact_case, const Particles& particles);
 
 // What a run found, for the summary and for tests.
 struct DieCompactionResult {
@@ -79,10 +95,19 @@ struct DieCompactionResult {
   long compact_intact_bonds = 0, unload_intact_bonds = 0, eject_intact_bonds = 0;  // bonded granule pairs
   long eject_opening_steps = 0;    // steps until the opening die let go of the compact
   double wall_time = 0;            // [s]
+  bool stopped = false;            // stopped by RunControl::stop_after_steps (checkpoint written)
+};
+
+// How a run is driven (command-line flags, not part of the case: they do not
+// change the result).
+struct RunControl {
+  bool resume = false;         // continue from DIR/state/last.ckpt
+  long stop_after_steps = 0;   // > 0: write a checkpoint and stop at this step (as if killed)
 };
 
 DieCompactionResult run_die_compaction(const config::Case& c, const io::OutputDir& out, const std::string& command,
-                                       bool print_progress = true);
-int run_compact(const config::Case& c, const io::OutputDir& out, const std::string& command);
+                                       bool print_progress = true, const RunControl& control = {});
+int run_compact(const config::Case& c, const io::OutputDir& out, const std::string& command,
+                const RunControl& control = {});
 
 }  // namespace greenbody::dem

@@ -1,6 +1,7 @@
 #include <limits>
 
 #include "common/errors.h"
+#include "fem/material/deshpande_fleck.h"
 #include "fem/material/j2_hencky.h"
 #include "fem/material/linear_elastic.h"
 #include "fem/parameters.h"
@@ -12,8 +13,9 @@ std::shared_ptr<const Material> make_material(const MaterialParameters& p) {
     return std::make_shared<J2Hencky>(p.youngs_modulus_Pa, p.poisson_ratio, nullptr);
   if (p.model == "linear_elastic")
     return std::make_shared<LinearElastic>(p.youngs_modulus_Pa, p.poisson_ratio);
-  if (p.model != "j2")
-    throw io::InputError("material.model: unknown model '" + p.model + "' (elastic | j2 | linear_elastic)");
+  if (p.model != "j2" && p.model != "deshpande_fleck")
+    throw io::InputError("material.model: unknown model '" + p.model +
+                         "' (elastic | j2 | deshpande_fleck | linear_elastic)");
   std::shared_ptr<const Hardening> h;
   if (p.hardening == "linear")
     h = std::make_shared<LinearHardening>(p.yield_stress_Pa, p.hardening_modulus_Pa);
@@ -23,6 +25,11 @@ std::shared_ptr<const Material> make_material(const MaterialParameters& p) {
     h = std::make_shared<TableHardening>(p.table_eps_p, p.table_sigma_Pa);
   else
     throw io::InputError("material.hardening: unknown law '" + p.hardening + "' (linear | power | table)");
+  // --- porous granule (issue 4 part 2): Y(eps_hat_p) is the same hardening law ---
+  if (p.model == "deshpande_fleck")
+    return std::make_shared<DeshpandeFleck>(p.youngs_modulus_Pa, p.poisson_ratio, p.yield_surface_alpha,
+                                            p.initial_relative_density, h);
+  // --- end porous granule ---
   return std::make_shared<J2Hencky>(p.youngs_modulus_Pa, p.poisson_ratio, h);
 }
 

@@ -4,6 +4,7 @@
 
 #include "common/errors.h"
 #include "fem/material/dual.h"
+#include "fem/material/log_strain.h"
 
 namespace greenbody::fem {
 
@@ -11,44 +12,9 @@ namespace {
 
 using D = Dual<5>;
 
-// g(q) = atanh(sqrt q)/sqrt q, smooth in q in [0, 1).
-template <typename T>
-T atanh_ratio(const T& q) {
-  if (value_of(q) < 1e-4) {
-    // 1 + q/3 + q^2/5 + q^3/7 + q^4/9; truncation error < q^5/11 < 1e-20.
-    return 1.0 + q * (1.0 / 3.0 + q * (1.0 / 5.0 + q * (1.0 / 7.0 + q / 9.0)));
-  }
-  const T s = sqrt(q);
-  return atanh(s) / s;
-}
-
-// Symmetric 2x2 block (a11, a12, a22) of an SPD matrix: returns ln A.
-template <typename T>
-void log_sym2(const T& a11, const T& a12, const T& a22, T& l11, T& l12, T& l22) {
-  const T m = 0.5 * (a11 + a22);
-  const T h = 0.5 * (a11 - a22);
-  const T q = (h * h + a12 * a12) / (m * m);  // (delta/m)^2 < 1 for SPD
-  const T g = atanh_ratio(q);
-  const T beta = g / m;
-  const T alpha = 0.5 * log(m * m * (1.0 - q)) - g;
-  l11 = alpha + beta * a11;
-  l12 = beta * a12;
-  l22 = alpha + beta * a22;
-}
-
-// exp of a symmetric 2x2 block (double only: history update).
-void exp_sym2(double a11, double a12, double a22, double& e11, double& e12, double& e22) {
-  const double m = 0.5 * (a11 + a22);
-  const double h = 0.5 * (a11 - a22);
-  const double d2 = h * h + a12 * a12;
-  const double d = std::sqrt(d2);
-  const double c = std::cosh(d);
-  const double s = d2 < 1e-8 ? 1.0 + d2 / 6.0 + d2 * d2 / 120.0 : std::sinh(d) / d;
-  const double em = std::exp(m);
-  e11 = em * (c + s * h);
-  e22 = em * (c - s * h);
-  e12 = em * s * a12;
-}
+// closed-form r-z block ln/exp, shared with the porous model
+using logstrain::exp_sym2;
+using logstrain::log_sym2;
 
 // Local Newton for q_tr - 3 G dg - sigma_y(ep + dg) = 0 on [0, q_tr / 3G],
 // safeguarded by bisection. Returns false if not converged.

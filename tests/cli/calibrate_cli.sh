@@ -35,4 +35,31 @@ expect 0 "material: writes the fit report" "standard_error|rms_over_F_max" -- ca
 expect 0 "material: a rerun reuses the cached FE runs" "material: E =" -- "$calibrate" material \
   --tests "$src/examples/powder_A/granule_tests/plate_tests.csv" --set fem.executable=/nonexistent \
   --set fem.cache="$scratch/m2/fe_runs" --set fit.max_iterations=3 --out m3
+# law: the pair runs through the stand-in solver (closed-form elastic-plastic law), then check
+fake="$src/tests/calibrate/fake_fem.py"
+data="$src/examples/powder_A/granule_tests"
+expect 0 "law --print-defaults documents every table" "[inputs]|[runs]|[bond]|[fracture]|[tolerance]" -- \
+  "$calibrate" law --print-defaults
+expect 2 "law: the defaults need the material" "inputs.material|--material" -- "$calibrate" law --out l0
+expect 2 "law: a malformed pull-off file names file and line" "bad_pulloff.csv:2" -- \
+  bash -c "printf 'pair_id,granule_diameter_m,h_max_m,pull_off_force_N\nP1,1e-4,x,1\n' > bad_pulloff.csv && \
+  '$calibrate' law --material m2/material.toml --pulloff bad_pulloff.csv --set fem.executable='$fake' --out l1"
+expect 0 "law: fit through the FE runner, with pull-off and fracture tests" "law: bond strength|Weibull m|fit within tolerance" -- \
+  "$calibrate" law --material m2/material.toml --pulloff "$data/pulloff.csv" --fractures "$data/fractures.csv" \
+  --set fem.executable="$fake" --set runs.count=4 --out l2
+expect 0 "check passes on the fitted law" "check passed|residual_approach" -- "$calibrate" check l2/contact_law.h5
+expect 1 "check fails when a tolerance is tightened below the fit" "check FAILED" -- \
+  "$calibrate" check l2/contact_law.h5 --tolerance-load 1e-12
+expect 1 "check: the residual-approach tolerance can be tightened too" "check FAILED" -- \
+  "$calibrate" check l2/contact_law.h5 --tolerance-residual_approach 1e-300
+# all: material then law; the second run skips both steps
+expect 0 "all: material then law" "step 1/2 material|step 2/2 law|fit within tolerance" -- "$calibrate" all \
+  --tests "$data/plate_tests.csv" --pulloff "$data/pulloff.csv" --set fem.executable="$fake" \
+  --set fit.max_iterations=3 --set runs.count=3 --out a1
+expect 0 "all: a rerun with unchanged inputs skips both steps" "material: up to date|law: up to date" -- "$calibrate" all \
+  --tests "$data/plate_tests.csv" --pulloff "$data/pulloff.csv" --set fem.executable=/nonexistent \
+  --set fit.max_iterations=3 --set runs.count=3 --out a1
+expect 0 "all: changing a law input reruns only the law, from cached FE runs" "material: up to date|step 2/2 law|0 to run" -- \
+  "$calibrate" all --tests "$data/plate_tests.csv" --set fem.executable=/nonexistent \
+  --set fit.max_iterations=3 --set runs.count=3 --out a1
 finish

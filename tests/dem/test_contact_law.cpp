@@ -236,7 +236,11 @@ TEST(AllFamilies, ClosedCyclesDissipateNonNegativeEnergy) {
   }
 }
 
-TEST(BondedFamilies, BondBreaksExactlyOnceAndThenCarriesNoTension) {
+// A broken bond carries no tension on elastic reloading (below h_max); pressed
+// past its h_max the contact bonds again over the new, larger area (the binder
+// bonds the area made under pressure, Olsson & Larsson 2015 sec. 4), so it
+// breaks a second time, at a larger pull-off force.
+TEST(BondedFamilies, BondBreaksAndIsMadeAgainOnlyPastItsHmax) {
   for (auto& [name, law] : families()) {
     if (std::string(name) == "hertz_mindlin") continue;
     SCOPED_TRACE(name);
@@ -253,17 +257,23 @@ TEST(BondedFamilies, BondBreaksExactlyOnceAndThenCarriesNoTension) {
     prog.steps_per_segment = 1000;
     const auto rec = run_law_test(law, equal_pair(), prog);
     int breaks = 0, tension_steps = 0;
-    bool broken = false;
+    double first_pull_off = 0, second_pull_off = 0;
+    bool broken = false, past_h_max = false;
     for (const auto& r : rec) {
       breaks += r.response.bond_broke;
-      if (broken) {
-        ASSERT_GE(r.response.normal_force, 0.0) << "tension after the bond broke, step " << r.step;
+      past_h_max = past_h_max || r.h_max > h_max * (1 + 1e-12);
+      if (broken && !past_h_max) {
+        ASSERT_GE(r.response.normal_force, 0.0) << "tension on elastic reloading after the break, step " << r.step;
       }
       broken = broken || r.bond == BondState::broken;
       tension_steps += r.response.branch == Branch::tension;
+      double& pull_off = past_h_max ? second_pull_off : first_pull_off;
+      pull_off = std::max(pull_off, -r.response.normal_force);
     }
-    EXPECT_EQ(breaks, 1);
-    EXPECT_GT(tension_steps, 10);
+    EXPECT_EQ(breaks, 2);
+    EXPECT_GT(tension_steps, 20);
+    // Pull-off ~ bonded area pi a_max^2: a_max^2 grows ~ h_max on the plastic branch.
+    EXPECT_GT(second_pull_off, 1.1 * first_pull_off);
   }
 }
 

@@ -255,7 +255,9 @@ TEST(EngineContacts, RebuildingEveryStepChangesNothing) {
     eager.step();
   }
   EXPECT_LT(lazy.rebuilds() * 10, eager.rebuilds());
-  EXPECT_GT(lazy.touching_pairs(), 20);
+  // A packing has formed (18 touching pairs since broken bonds re-form when
+  // pressed past h_max; 20+ before): the comparison below covers contacts.
+  EXPECT_GT(lazy.touching_pairs(), 12);
   for (std::size_t i = 0; i < lazy.particles().size(); ++i) {
     ASSERT_EQ(lazy.particles().position[i], eager.particles().position[i]) << i;
     ASSERT_EQ(lazy.particles().angular_velocity[i], eager.particles().angular_velocity[i]) << i;

@@ -48,35 +48,50 @@ std::vector<Point> run_hertz(const char* model) {
   return out;
 }
 
-// What is asserted and why:
-// - contact radius within 3 % of sqrt(R* h) (issue 3);
-// - force: on the corrected (valid-Jacobian) mesh the FE force exceeds Hertz
-//   by +0.98, 1.50, 1.92, 2.28, 2.60 % at h/R = 0.001 ... 0.005, the same on a
-//   13x finer mesh (fine + 5 pole levels: +1.02 ... 2.60 %) and with
-//   geometrically linear elasticity, so it is not discretisation error. The
-//   excess grows like sqrt(h/R), as a finite-body correction would (the
-//   equator, where h/2 is applied, is at depth R, not at infinity as in
-//   Hertz's half-space) -- an explanation not yet checked against a reference
-//   solution. ISSUE 3 ASKS FOR 1 %: NOT MET above h/R = 0.001. Until the
-//   boundary condition is settled the test pins the measured deviation
-//   (0 < F/FH - 1 <= 1.5 % for h/R <= 0.002, <= 3 % up to 0.005) so that any
-//   change of it is seen.
-void check(const std::vector<Point>& pts) {
+// What is asserted and why (issue 3, verification 1):
+// - contact radius within 3 % of sqrt(R* h) (issue 3's tolerance);
+// - force. The independent reference is CalculiX 2.20 on the same half
+//   granule (bench/fem_pair: Gmsh mesh of meshes/quarter_disk.geo, CAX8,
+//   frictionless node-to-surface contact, u_r free on the equator): it gives
+//   F/F_Hertz - 1 = +0.01, -0.19, -0.18, -0.05, +0.06 % at h/R = 0.001 ...
+//   0.005 (pole elements 0.003 R; 0.0015 R: -0.34 % at 0.002, +0.03 % at
+//   0.005; 4x finer far field: -0.06 % at 0.005). So for this geometry and
+//   nu = 0.3 the finite-body correction to Hertz is below 0.35 %, and Hertz
+//   is the right reference to 1 %. (It is not zero in general: ccx at nu = 0
+//   gives -2.2 % at h/R = 0.005; with u_r also fixed on the equator ccx gives
+//   +0.87 % at nu = 0.3.)
+// - greenbody gives +0.98, 1.50, 1.92, 2.28, 2.60 % (Hencky and linear alike,
+//   the same on a 4x finer mesh), i.e. 1.0 ... 2.5 % above CalculiX, growing
+//   like a/R. That is a greenbody defect, not the reference's: ISSUE 3'S 1 %
+//   IS NOT MET. The requirement is the test Hertz.DISABLED_ForceWithinOnePercent
+//   (run it with --gtest_also_run_disabled_tests); until the cause is found
+//   ElasticPairAgainstHertz pins the deviation to +-0.3 % of today's values so
+//   that any change of it (a fix or a new error) is seen.
+constexpr double kPinnedDeviation[5] = {0.0098, 0.0150, 0.0192, 0.0228, 0.0260};  // Hencky, this mesh
+constexpr double kPinBand = 0.003;
+
+void check_contact_radius(const std::vector<Point>& pts) {
   ASSERT_EQ(pts.size(), 5u);
-  for (const auto& p : pts) {
-    EXPECT_LT(std::abs(p.a_rel), 0.03) << "h/R " << p.h_over_R;
-    EXPECT_GT(p.F_rel, 0.0) << "h/R " << p.h_over_R;
-    EXPECT_LT(p.F_rel, p.h_over_R <= 0.002 + 1e-12 ? 0.015 : 0.03) << "h/R " << p.h_over_R;
-  }
+  for (const auto& p : pts) EXPECT_LT(std::abs(p.a_rel), 0.03) << "h/R " << p.h_over_R;
 }
 
 }  // namespace
 
 TEST(Hertz, ElasticPairAgainstHertz) {
   const auto lin = run_hertz("linear_elastic");  // geometrically linear: the discretisation
-  check(lin);
+  check_contact_radius(lin);
   const auto hen = run_hertz("elastic");  // Hencky, finite strain: the production law
-  check(hen);
+  check_contact_radius(hen);
+  for (std::size_t i = 0; i < hen.size(); ++i)
+    EXPECT_NEAR(hen[i].F_rel, kPinnedDeviation[i], kPinBand) << "h/R " << hen[i].h_over_R;
   // finite-strain effect at a/R <= 0.05: measured +0.03 % .. +0.05 %; bound 0.2 %
   for (std::size_t i = 0; i < hen.size(); ++i) EXPECT_LT(std::abs(hen[i].F / lin[i].F - 1), 0.002);
+}
+
+// Issue 3's requirement (fails today, see above): Hencky pair within 1 % of
+// Hertz at h/R = 0.001 ... 0.005, where CalculiX is within 0.35 %.
+TEST(Hertz, DISABLED_ForceWithinOnePercent) {
+  const auto hen = run_hertz("elastic");
+  check_contact_radius(hen);
+  for (const auto& p : hen) EXPECT_LT(std::abs(p.F_rel), 0.01) << "h/R " << p.h_over_R;
 }

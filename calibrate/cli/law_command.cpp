@@ -1,0 +1,421 @@
+#include "calibrate/cli/law_command.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+
+#include "calibrate/cli/fem_options.h"
+#include "calibrate/cli/material_command.h"
+#include "calibrate/fem_runner.h"
+#include "calibrate/law/granule_strength.h"
+#include "calibrate/law/law_fit.h"
+#include "calibrate/material/plate_tests.h"
+#include "calibrate/law_check.h"
+#include "common/cli.h"
+#include "common/csv.h"
+#include "common/errors.h"
+#include "common/law_file.h"
+#include "common/sha256.h"
+#include "common/version.h"
+#include "fem/case.h"
+
+namespace greenbody::calibrate {
+
+using config::Range;
+
+void add_law_tables(config::Schema& s) {
+  s.table("inputs", "What the law is fitted to")
+      .string("material", "", "material.toml of `greenbody-calibrate material` (an fem [material] table); also --material")
+      .string("pulloff", "",
+              "optional CSV pair_id,granule_diameter_m,h_max_m,pull_off_force_N: identifies the bond strength; "
+              "also --pulloff")
+      .string("fractures", "",
+              "optional CSV test_id,granule_diameter_m,fracture_force_N,fracture_approach_m: the Weibull fracture "
+              "threshold; also --fractures");
+  s.table("pair", "The FE granule pair (rate-independent plasticity is self-similar: the tables serve any size)")
+      .real("radius_m", 50e-6, "m", "granule radius R of the FE runs", Range::above(0));
+  s.table("runs", "The FE pair runs: load to h_max, unload to zero force, on a log grid of h_max/R")
+      .real("h_max_over_R_min", 0.01, "", "shallowest run (rounded to a table node)", Range{0.0, 0.6, true, false})
+      .real("h_max_over_R_max", 0.5, "", "deepest run (exactly)", Range{0.0, 0.6, true, false})
+      .integer("count", 8, "number of runs", Range::between(1, 200))
+      .integer("load_steps", 20, "load (and unload) steps of each run (fem loading.load_steps)",
+               Range::between(2, 100000));
+  s.table("tables", "The tables of contact_law.h5")
+      .real("h_over_R_min", 1e-5, "", "first node at or below (Hertz below the first FE load step)", Range::above(0))
+      .integer("points_per_decade", 40, "nodes per decade of h/R (the FE runs sit on nodes)", Range::between(1, 4000));
+  s.table("bond", "Bond parameters (Olsson & Larsson 2015 sec. 4); strength_Pa is replaced by the fit of --pulloff")
+      .real("strength_Pa", 0.0, "Pa", "tensile bond strength sigma_b: F_b = sigma_b pi a_max^2 (0: no bond)",
+            Range::at_least(0))
+      .real("energy_J_per_m2", 0.0, "J/m^2", "work of separation per unit bonded area G_b", Range::at_least(0))
+      .real("tangential_strength_Pa", -1.0, "Pa",
+            "tangential bond strength tau_b: F_tb = tau_b pi a_max^2 (negative: equal to sigma_b)");
+  s.table("fracture", "The Weibull threshold of --fractures")
+      .boolean("volume_scaling", true, "scale sigma_0 with the granule volume, sigma_0 ~ D^(-3/m) (Weibull 1951)")
+      .real("reference_diameter_m", 0.0, "m", "D_ref of the scale (0: the FE granule diameter 2 pair.radius_m)",
+            Range::at_least(0));
+  s.table("tolerance", "Largest acceptable residual per branch (stored in /fit/tolerance; `check` applies them)")
+      .real("load", 0.02, "", "RMS(F_law - F_FE)/F_max on loading", Range::above(0))
+      .real("unload", 0.03, "", "RMS(F_law - F_FE)/F_max on unloading", Range::above(0))
+      .real("reload", 0.03, "", "RMS(F_law - F_FE)/F_max on reloading", Range::above(0))
+      .real("tension", 0.05, "", "RMS(F_law - F_FE)/F_max in tension", Range::above(0))
+      .real("residual_approach", 0.03, "", "|h_r,law - h_r,FE| / h_max", Range::above(0))
+      .real("pull_off", 0.10, "",
+            "RMS relative residual of the fitted pull-off forces, test scatter included (the bundled tests scatter "
+            "by 5 %)",
+            Range::above(0));
+}
+
+config::Schema law_schema() {
+  config::Schema s("greenbody-calibrate law");
+  add_law_tables(s);
+  add_fem_table(s);
+  return s;
+}
+
+config::Schema all_schema() {
+  config::Schema s("greenbody-calibrate all");
+  add_material_tables(s);
+  add_law_tables(s);
+  add_fem_table(s);
+  return s;
+}
+
+namespace {
+
+std::string fixed(double x, const char* f = "%.4f") {
+  char b[32];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+// A value of the case as TOML text (fem --set overrides, input stamps).
+std::string toml_value(const config::Case& c, const config::KeySpec& k, const std::string& dotted) {
+  std::string v;
+  switch (k.kind) {
+    case config::Kind::real: return format_real(c.real(dotted));
+    case config::Kind::integer: return std::to_string(c.integer(dotted));
+    case config::Kind::boolean: return c.boolean(dotted) ? "true" : "false";
+    case config::Kind::string: return "\"" + c.string(dotted) + "\"";
+    case config::Kind::real_list:
+      v = "[";
+      for (double x : c.real_list(dotted)) v += (v.size() > 1 ? "," : "") + format_real(x);
+      return v + "]";
+    case config::Kind::string_list:
+      v = "[";
+      for (const auto& x : c.string_list(dotted)) v += (v.size() > 1 ? ",\"" : "\"") + x + "\"";
+      return v + "]";
+  }
+  return v;
+}
+
+// The [material] keys given in material.toml, as fem --set overrides.
+std::vector<std::string> material_overrides(const config::Case& m) {
+  std::vector<std::string> o;
+  for (const config::KeySpec& k : m.schema().find_table("material")->keys) {
+    const std::string dotted = "material." + k.name;
+    if (m.was_set(dotted)) o.push_back(dotted + "=" + toml_value(m, k, dotted));
+  }
+  return o;
+}
+
+void add_parameter(io::FittedParameters& p, const std::string& name, const std::string& unit, double value, double se) {
+  p.names.push_back(name);
+  p.units.push_back(unit);
+  p.values.push_back(value);
+  p.standard_errors.push_back(se);
+}
+
+// Block-diagonal covariance of independent fits: variances on the diagonal,
+// the given off-diagonal pairs. Infinite variances (not identifiable) keep 0
+// covariance and stand as +inf only in standard_errors (the file takes no inf there).
+void fill_covariance(io::FittedParameters& p, const std::vector<std::tuple<std::size_t, std::size_t, double>>& pairs) {
+  const std::size_t n = p.names.size();
+  p.covariance.assign(n * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::isfinite(p.standard_errors[i])) p.covariance[i * n + i] = p.standard_errors[i] * p.standard_errors[i];
+  for (const auto& [i, j, c] : pairs)
+    if (std::isfinite(c) && std::isfinite(p.standard_errors[i]) && std::isfinite(p.standard_errors[j]))
+      p.covariance[i * n + j] = p.covariance[j * n + i] = c;
+}
+}  // namespace
+
+int run_law(const config::Case& c, const io::OutputDir& out, const std::string& command, const std::string& self) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // ---------------------------------------------------------------- inputs, all read before any FE run
+  if (c.string("inputs.material").empty())
+    throw io::InputError(case_key_message(c, "inputs.material", "is empty: give the material with --material "
+                                                                   "material.toml (from `greenbody-calibrate material`)"));
+  const auto material_file = relative_to_case(c, c.string("inputs.material"));
+  const config::Case material = config::load(fem::case_schema(), material_file);
+  // (fem's own cross-key checks run in every FE run, which reports them with the key)
+  const double E = material.real("material.youngs_modulus_Pa"), nu = material.real("material.poisson_ratio");
+  const double sigma_y = material.real("material.yield_stress_Pa");
+  std::string source_identity = io::sha256_of_file(material_file);
+
+  std::vector<PullOffTest> pulloff;
+  std::filesystem::path pulloff_file, fractures_file;
+  if (!c.string("inputs.pulloff").empty()) {
+    pulloff_file = relative_to_case(c, c.string("inputs.pulloff"));
+    pulloff = read_pull_off_tests(pulloff_file);
+    source_identity += io::sha256_of_file(pulloff_file);
+  }
+  std::vector<FractureTest> fractures;
+  if (!c.string("inputs.fractures").empty()) {
+    fractures_file = relative_to_case(c, c.string("inputs.fractures"));
+    fractures = read_fracture_tests(fractures_file);
+    source_identity += io::sha256_of_file(fractures_file);
+  }
+  const double R = c.real("pair.radius_m");
+  const int ppd = static_cast<int>(c.integer("tables.points_per_decade"));
+  const double x_lo = c.real("runs.h_max_over_R_min"), x_hi = c.real("runs.h_max_over_R_max");
+  if (!(x_lo <= x_hi))
+    throw io::InputError(case_key_message(c, "runs.h_max_over_R_min", fixed(x_lo, "%g") +
+                                                 " must not exceed runs.h_max_over_R_max = " + fixed(x_hi, "%g")));
+  if (!(c.real("tables.h_over_R_min") < x_lo))
+    throw io::InputError(case_key_message(c, "tables.h_over_R_min", "must lie below runs.h_max_over_R_min"));
+  const std::vector<double> grid = law_run_grid(x_lo, x_hi, static_cast<int>(c.integer("runs.count")), ppd);
+
+  // ---------------------------------------------------------------- FE pair runs
+  FemRunnerOptions runner_options = fem_runner_options(c, out.path_of("fe_runs"), self);
+  runner_options.progress = true;
+  FemRunner runner(runner_options);
+  const std::vector<std::string> material_sets = material_overrides(material);
+  std::vector<std::vector<std::string>> jobs;
+  for (double x : grid) {
+    std::vector<std::string> job = material_sets;
+    job.insert(job.end(), {"contact.kind=granule_pair", "contact.friction=0", "geometry.radius_m=" + format_real(R),
+                           "loading.h_max_over_R=" + format_real(x), "loading.unload=true",
+                           "loading.load_steps=" + std::to_string(c.integer("runs.load_steps"))});
+    jobs.push_back(job);
+  }
+  out.write_effective_case(c, command);
+  std::printf("law: material E = %.4g Pa, nu = %.3g, sigma_y0 = %.4g Pa from %s; %zu FE pair runs, h_max/R = %.4g .. %.4g\n",
+              E, nu, sigma_y, material_file.c_str(), grid.size(), grid.front(), grid.back());
+  std::fflush(stdout);
+  const auto dirs = runner.run(jobs);
+
+  std::vector<io::FeRun> runs;
+  std::vector<UnloadingFit> fits;
+  for (std::size_t j = 0; j < grid.size(); ++j) {
+    runs.push_back(read_fe_run((dirs[j] / "curve.csv").string(), R, grid[j], dirs[j].filename().string()));
+    fits.push_back(fit_unloading(runs.back()));
+    const auto& f = fits.back();
+    std::printf("law: unloading h_max/R = %.4f: h_r/R = %.5f +- %.2g, n = %.4f +- %.2g, m = %.3f%s, fit RMS %.2e F_max\n",
+                f.h_max_over_R, f.residual_approach_over_R, f.residual_approach_se, f.force_exponent,
+                f.force_exponent_se, f.radius_exponent, f.radius_exponent_fitted ? "" : " (no FE contact radius: Hertz 1/2)",
+                f.rms);
+  }
+
+  // ---------------------------------------------------------------- bond
+  LawFitOptions options;
+  options.reference_stress_Pa = sigma_y;
+  options.youngs_modulus_Pa = E;
+  options.poisson_ratio = nu;
+  options.radius_m = R;
+  options.h_over_R_min = c.real("tables.h_over_R_min");
+  options.points_per_decade = ppd;
+  options.bond_strength_Pa = c.real("bond.strength_Pa");
+  options.bond_energy_J_per_m2 = c.real("bond.energy_J_per_m2");
+  BondStrengthFit bond;
+  std::string bond_source;
+  if (!pulloff.empty()) {
+    for (const auto& t : pulloff) options.h_over_R_end = std::max(options.h_over_R_end, t.h_max / (t.diameter / 2));
+    // a_max of a pair of diameter D at h_max: the FE pair's virgin loading at
+    // h_max/R (self-similar: a scales with R).
+    bond = fit_bond_strength(pulloff, [&](double D, double h_max) {
+      return D / 2 * fe_contact_radius_over_R(runs, h_max / (D / 2));
+    });
+    options.bond_strength_Pa = bond.strength;
+    bond_source = "bond strength fitted to " + pulloff_file.filename().string() +
+                  " with the strength-controlled limit F_b = sigma_b pi a_max^2, a_max from the FE pair runs' "
+                  "virgin loading at the test's h_max (fem has no cohesive zone yet); work of separation from the case";
+    std::printf("law: bond strength sigma_b = %.4g +- %.2g Pa from %zu pull-off tests (RMS %.3g relative)\n", bond.strength,
+                bond.strength_se, pulloff.size(), bond.rms_relative);
+  } else {
+    bond_source = "bond parameters from the case file (bond.strength_Pa = " + fixed(options.bond_strength_Pa, "%g") +
+                  ", bond.energy_J_per_m2 = " + fixed(options.bond_energy_J_per_m2, "%g") + "): no --pulloff";
+    std::printf("law: %s\n", bond_source.c_str());
+  }
+  options.tangential_bond_strength_Pa =
+      c.real("bond.tangential_strength_Pa") < 0 ? options.bond_strength_Pa : c.real("bond.tangential_strength_Pa");
+
+  // ---------------------------------------------------------------- the file
+  io::LawFile file;
+  file.law_family = "tabulated";
+  file.tables = build_law_tables(runs, fits, options);
+  file.provenance.tool_version = cli::version_string("greenbody-calibrate law");
+  file.provenance.git_revision = git_revision;
+  file.provenance.created_utc = io::utc_timestamp();
+  file.provenance.source_data_sha256 = io::sha256_hex(source_identity);
+  file.provenance.case_sha256 = c.sha256();
+  file.provenance.command = command + "  [" + bond_source + "]";
+
+  io::FittedParameters& p = file.parameters;
+  std::vector<std::tuple<std::size_t, std::size_t, double>> pairs;
+  for (const auto& f : fits) {
+    const std::string at = "@h_max/R=" + fixed(f.h_max_over_R);
+    pairs.emplace_back(p.names.size(), p.names.size() + 1, f.covariance_hr_n);
+    add_parameter(p, "residual_approach_over_R" + at, "1", f.residual_approach_over_R, f.residual_approach_se);
+    add_parameter(p, "unloading_force_exponent" + at, "1", f.force_exponent, f.force_exponent_se);
+    add_parameter(p, "unloading_radius_exponent" + at, "1", f.radius_exponent, f.radius_exponent_se);
+  }
+  if (!pulloff.empty()) add_parameter(p, "bond_strength_Pa", "Pa", bond.strength, bond.strength_se);
+
+  if (!fractures.empty()) {
+    std::vector<double> sigma, D;
+    for (const auto& t : fractures) sigma.push_back(fracture_stress(t)), D.push_back(t.diameter);
+    const double D_ref = c.real("fracture.reference_diameter_m") > 0 ? c.real("fracture.reference_diameter_m") : 2 * R;
+    const WeibullFit w = fit_weibull(sigma, D, D_ref, c.boolean("fracture.volume_scaling"));
+    file.fracture.criterion = fracture_criterion;
+    file.fracture.weibull_modulus = w.modulus;
+    file.fracture.scale = w.scale;
+    file.fracture.scale_units = "Pa";
+    file.fracture.reference_diameter_m = D_ref;
+    file.fracture.size_exponent = w.size_exponent();
+    pairs.emplace_back(p.names.size(), p.names.size() + 1, w.covariance);
+    add_parameter(p, "weibull_modulus", "1", w.modulus, w.modulus_se);
+    add_parameter(p, "weibull_scale_Pa", "Pa", w.scale, w.scale_se);
+    std::printf("law: fracture (%s = F/(pi R^2)): Weibull m = %.3g +- %.2g, sigma_0 = %.4g +- %.2g Pa at D_ref = %.4g m, "
+                "size exponent %.3g, %d tests%s\n",
+                fracture_criterion, w.modulus, w.modulus_se, w.scale, w.scale_se, D_ref, w.size_exponent(), w.samples,
+                w.samples < 10 ? " (few tests: m is biased high and uncertain)" : "");
+  }
+  fill_covariance(p, pairs);
+
+  for (std::size_t j = 0; j < runs.size(); ++j) file.fe_runs["pair_h_max_over_R_" + fixed(grid[j])] = runs[j];
+
+  // ---------------------------------------------------------------- residuals through the DEM's law
+  const std::vector<std::string> force_branches = law_branches();
+  std::vector<std::string> branches = force_branches;
+  branches.push_back(residual_approach_branch);
+  branches.push_back("pull_off");
+  file.fit.branches = branches;
+  for (const auto& b : branches) file.fit.tolerance.push_back(c.real("tolerance." + b));
+  const CheckReport report = check_law(file);
+  for (const auto& [name, run] : file.fe_runs) file.fit.runs.push_back(name);
+  file.fit.rms.assign(file.fit.runs.size() * branches.size(), 0.0);
+  for (const auto& r : report.rows) {
+    const std::size_t i = std::find(file.fit.runs.begin(), file.fit.runs.end(), r.run) - file.fit.runs.begin();
+    const std::size_t b = std::find(branches.begin(), branches.end(), r.branch) - branches.begin();
+    file.fit.rms[i * branches.size() + b] = r.rms;
+  }
+  bool passed = report.passed();
+  if (!pulloff.empty()) {
+    // The pull-off tests as one more row: their relative RMS in the pull_off column.
+    file.fit.runs.push_back("pull_off_tests");
+    file.fit.rms.resize(file.fit.runs.size() * branches.size(), 0.0);
+    file.fit.rms.back() = bond.rms_relative;
+  }
+  io::write_law_file(out.path_of("contact_law.h5"), file);
+
+  // Data and law side by side, for scripts/plot_law_fit.py.
+  io::CsvWriter csv(out.path_of("law_fit_curves.csv"), {"run", "h_max_over_R", "h_m", "F_N", "law_F_N", "a_m", "phase"});
+  for (const auto& [name, run] : file.fe_runs) {
+    const auto F = law_forces(file, run);
+    for (std::size_t i = 0; i < run.h_m.size(); ++i)
+      csv.row({name, run.h_max_over_R, run.h_m[i], run.F_N[i], F[i], run.a_m[i], law_branches()[run.phase[i]]});
+  }
+  csv.commit();
+
+  std::printf("%s", report.table().c_str());
+  // The exit code follows what `check` re-verifies (the FE curves); the pull-off
+  // residual mixes test scatter with how well F_b ~ a_max^2 explains the tests, so it warns.
+  if (!pulloff.empty())
+    std::printf("pull-off tests: RMS %.3e relative (tolerance %.3e)%s\n", bond.rms_relative,
+                c.real("tolerance.pull_off"),
+                bond.rms_relative <= c.real("tolerance.pull_off")
+                    ? ""
+                    : "  WARNING: above tolerance: sigma_b pi a_max^2 with the FE contact radius does not explain "
+                      "how the pull-off forces grow with h_max");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("law: %s -> %s (%zu FE runs, %d started, %d cached, %.1f s)\n",
+              passed ? "fit within tolerance" : "WARNING: a residual exceeds its tolerance",
+              out.path_of("contact_law.h5").c_str(), runs.size(), runner.processes_started(), runner.cache_hits(), seconds);
+  return passed ? 0 : 1;
+}
+
+// ---------------------------------------------------------------- all
+namespace {
+// A step is skipped when its output exists beside a stamp of the inputs that
+// made it: the input files' contents and the case keys of the step's tables,
+// except those that do not change a result (which solver binary, how many
+// processes, where the cache is).
+std::string stamp_of(const std::vector<std::filesystem::path>& files, const config::Case& c,
+                     const std::vector<std::string>& tables) {
+  std::string identity;
+  for (const auto& t : tables)
+    for (const config::KeySpec& k : c.schema().find_table(t)->keys) {
+      const std::string dotted = t + "." + k.name;
+      if (dotted == "fem.executable" || dotted == "fem.jobs" || dotted == "fem.cache") continue;
+      if (dotted == "tests.plate_tests" || dotted.rfind("inputs.", 0) == 0) continue;  // files: by content below
+      identity += dotted + "=" + toml_value(c, k, dotted) + "\n";
+    }
+  for (const auto& f : files) identity += (f.empty() ? std::string("-") : io::sha256_of_file(f)) + "\n";
+  return io::sha256_hex(identity);
+}
+
+bool up_to_date(const io::OutputDir& dir, const char* product, const std::string& stamp) {
+  if (!std::filesystem::exists(dir.path_of(product))) return false;
+  std::FILE* f = std::fopen(dir.path_of("inputs.sha256").c_str(), "r");
+  if (!f) return false;
+  char buffer[80] = {0};
+  const bool same = std::fgets(buffer, sizeof buffer, f) && stamp == std::string(buffer).substr(0, 64);
+  std::fclose(f);
+  return same;
+}
+
+config::Case with_overrides(const config::Case& c, const std::vector<std::string>& overrides) {
+  return config::from_string(c.schema(), c.to_toml(), c.source().empty() ? "" : c.source().string(), overrides);
+}
+}  // namespace
+
+int run_all(const config::Case& given, const io::OutputDir& out, const std::string& command, const std::string& self) {
+  // One FE cache for both steps, so a rerun reuses every finished run.
+  std::vector<std::string> shared;
+  if (given.string("fem.cache").empty()) shared.push_back("fem.cache=\"" + out.path_of("fe_runs").string() + "\"");
+  const config::Case c = with_overrides(given, shared);
+  if (c.string("tests.plate_tests").empty())
+    throw io::InputError(case_key_message(c, "tests.plate_tests", "is empty: give the plate tests with --tests FILE.csv"));
+
+  // Validate every input before the first FE run.
+  const auto tests_file = relative_to_case(c, c.string("tests.plate_tests"));
+  read_plate_tests(tests_file);
+  const auto optional = [&](const char* key) {
+    return c.string(key).empty() ? std::filesystem::path() : relative_to_case(c, c.string(key));
+  };
+  const auto pulloff_file = optional("inputs.pulloff"), fractures_file = optional("inputs.fractures");
+  if (!pulloff_file.empty()) read_pull_off_tests(pulloff_file);
+  if (!fractures_file.empty()) read_fracture_tests(fractures_file);
+
+  const io::OutputDir material_dir(out.path_of("material"));
+  const std::string material_stamp = stamp_of({tests_file}, c, {"tests", "fit", "fem"});
+  if (up_to_date(material_dir, "material.toml", material_stamp)) {
+    std::printf("all: step 1/2 material: up to date (%s), skipped\n", material_dir.path_of("material.toml").c_str());
+  } else {
+    std::printf("all: step 1/2 material -> %s\n", material_dir.dir().c_str());
+    std::fflush(stdout);
+    const int rc = run_material(c, material_dir, command, self);
+    if (rc != 0) return rc;
+    material_dir.write("inputs.sha256", material_stamp + "\n");
+  }
+
+  const auto material_toml = material_dir.path_of("material.toml");
+  const config::Case law_case = with_overrides(c, {"inputs.material=\"" + std::filesystem::absolute(material_toml).string() + "\""});
+  const io::OutputDir law_dir(out.path_of("law"));
+  const std::string law_stamp = stamp_of({material_toml, pulloff_file, fractures_file}, law_case,
+                                         {"pair", "runs", "tables", "bond", "fracture", "tolerance", "fem"});
+  if (up_to_date(law_dir, "contact_law.h5", law_stamp)) {
+    std::printf("all: step 2/2 law: up to date (%s), skipped\n", law_dir.path_of("contact_law.h5").c_str());
+    return 0;
+  }
+  std::printf("all: step 2/2 law -> %s\n", law_dir.dir().c_str());
+  std::fflush(stdout);
+  const int rc = run_law(law_case, law_dir, command, self);
+  if (rc == 0) law_dir.write("inputs.sha256", law_stamp + "\n");
+  return rc;
+}
+
+}  // namespace greenbody::calibrate

@@ -1,0 +1,306 @@
+#include "calibrate/law/law_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "common/csv.h"
+#include "common/errors.h"
+
+namespace greenbody::calibrate {
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string format(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", x);
+  return b;
+}
+
+// One column of a run's virgin loading, y(x) with x = h/R, for samples with y > 0.
+struct Samples {
+  std::vector<double> ln_x, ln_y;
+};
+
+Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale) {
+  Samples s;
+  double x_previous = 0;
+  for (std::size_t i = 0; i < run.h_m.size(); ++i) {
+    if (run.phase[i] != static_cast<int>(io::FePhase::load)) continue;
+    const double x = run.h_m[i] / run.radius_m;
+    if (!(x > x_previous) || !(values[i] > 0)) continue;  // h = 0, repeated steps, no contact yet
+    s.ln_x.push_back(std::log(x));
+    s.ln_y.push_back(std::log(values[i] / scale));
+    x_previous = x;
+  }
+  return s;
+}
+
+// Log-log linear between samples; below the first, the small-h power law
+// (`low_power`: Hertz); above the last, the last segment's power law.
+double interpolate(const Samples& s, double x, double low_power) {
+  const double lx = std::log(x);
+  const std::size_t n = s.ln_x.size();
+  if (lx <= s.ln_x.front()) return std::exp(s.ln_y.front() + low_power * (lx - s.ln_x.front()));
+  std::size_t k = std::upper_bound(s.ln_x.begin(), s.ln_x.end(), lx) - s.ln_x.begin();
+  if (k >= n) k = n - 1;  // extrapolate along the last segment
+  const double t = (lx - s.ln_x[k - 1]) / (s.ln_x[k] - s.ln_x[k - 1]);
+  return std::exp(s.ln_y[k - 1] + t * (s.ln_y[k] - s.ln_y[k - 1]));
+}
+
+enum class Column { force, radius };
+
+// The column at x from the shallowest run that reaches x (finest load steps
+// there), or the deepest run beyond them all.
+double fe_loading(const std::vector<io::FeRun>& runs, double x, Column column, double force_scale) {
+  for (std::size_t j = 0; j < runs.size(); ++j) {
+    const io::FeRun& run = runs[j];
+    if (run.h_max_over_R * (1 + 1e-12) < x && j + 1 < runs.size()) continue;
+    const Samples s = column == Column::force ? loading_samples(run, run.F_N, force_scale * run.radius_m * run.radius_m)
+                                              : loading_samples(run, run.a_m, run.radius_m);
+    if (s.ln_x.size() < 2) {
+      if (j + 1 < runs.size()) continue;  // too few samples with contact: a deeper run has more
+      throw io::InputError("FE run at h_max/R = " + format(run.h_max_over_R) + " has fewer than 2 loading samples with " +
+                           (column == Column::force ? "F_N > 0" : "a_m > 0") +
+                           ": refine the load steps (fem loading.load_steps) or the mesh");
+    }
+    // Hertz at small h: F ~ h^{3/2}, a ~ h^{1/2} (Johnson 1985, eqs. 4.22-4.23).
+    return interpolate(s, x, column == Column::force ? 1.5 : 0.5);
+  }
+  throw io::InputError("contact-law fit: no FE runs");
+}
+
+// Linear in ln(h_max) between the runs' values, held constant outside.
+double across_runs(const std::vector<UnloadingFit>& fits, double x, double (*value)(const UnloadingFit&)) {
+  if (x <= fits.front().h_max_over_R) return value(fits.front());
+  if (x >= fits.back().h_max_over_R) return value(fits.back());
+  std::size_t k = 1;
+  while (fits[k].h_max_over_R < x) ++k;
+  const double t = std::log(x / fits[k - 1].h_max_over_R) / std::log(fits[k].h_max_over_R / fits[k - 1].h_max_over_R);
+  return value(fits[k - 1]) + t * (value(fits[k]) - value(fits[k - 1]));
+}
+
+// (F_max xi^n - F)/F_max with xi = (h - h_r)/(h_max - h_r), h_max - h_r = h_max e^{p0}, n = p1:
+// the law's elastic unloading branch (dem/law/contact_law.h) against one FE sample.
+struct UnloadingResidual {
+  double h_over_h_max, F_over_F_max;
+  template <class T>
+  bool operator()(const T* p, T* r) const {
+    const T recovery = exp(p[0]);
+    const T xi = (T(h_over_h_max) - T(1.0)) / recovery + T(1.0);
+    if (xi <= T(0.0)) r[0] = T(-F_over_F_max);
+    else r[0] = exp(p[1] * log(xi)) - T(F_over_F_max);
+    return true;
+  }
+};
+
+// The same with h_r fixed (measured): only n = p[0] is fitted.
+struct FixedResidualApproach {
+  UnloadingResidual sample;
+  double ln_recovery;
+  template <class T>
+  bool operator()(const T* n, T* r) const {
+    const T p[2] = {T(ln_recovery), n[0]};
+    return sample(p, r);
+  }
+};
+}  // namespace
+
+std::vector<double> law_table_nodes(double x_min, double x_top, double x_end, int ppd) {
+  if (!(x_min > 0 && x_top > x_min && ppd >= 1))
+    throw io::InputError("contact-law table grid: need 0 < h_over_R_min < the deepest run's h_max/R, points_per_decade >= 1");
+  const int below = static_cast<int>(std::ceil(std::log10(x_top / x_min) * ppd - 1e-9));
+  const int above = x_end > x_top ? static_cast<int>(std::ceil(std::log10(x_end / x_top) * ppd - 1e-9)) : 0;
+  std::vector<double> x;
+  for (int i = -below; i <= above; ++i) x.push_back(x_top * std::pow(10.0, static_cast<double>(i) / ppd));
+  return x;
+}
+
+std::vector<double> law_run_grid(double x_min, double x_top, int count, int ppd) {
+  if (!(x_min > 0 && x_top >= x_min && count >= 1 && ppd >= 1))
+    throw io::InputError("FE run grid: need 0 < h_max_over_R_min <= h_max_over_R_max and count >= 1");
+  if (count == 1) return {x_top};
+  const double steps = std::log10(x_top / x_min) * ppd;
+  const int spacing = std::max(1, static_cast<int>(std::lround(steps / (count - 1))));
+  std::vector<double> x;
+  for (int j = count - 1; j >= 0; --j) x.push_back(x_top * std::pow(10.0, -static_cast<double>(j * spacing) / ppd));
+  return x;
+}
+
+io::FeRun read_fe_run(const std::string& curve_csv, double radius_m, double h_max_over_R, const std::string& sha) {
+  using io::ColumnSpec;
+  const auto t = io::read_csv(curve_csv,
+                              {ColumnSpec::real("h_m"), ColumnSpec::real("F_N"), ColumnSpec::real("a_m", config::Range::at_least(0)),
+                               ColumnSpec::text("phase", {"load", "unload", "reload", "tension"})},
+                              io::TrailingColumns::ignored);
+  io::FeRun run;
+  run.radius_m = radius_m;
+  run.h_max_over_R = h_max_over_R;
+  run.case_sha256 = sha;
+  run.h_m = t.real("h_m");
+  run.F_N = t.real("F_N");
+  run.a_m = t.real("a_m");
+  for (const auto& p : t.text("phase"))
+    run.phase.push_back(p == "load" ? 0 : p == "unload" ? 1 : p == "reload" ? 2 : 3);
+  std::size_t loads = 0;
+  for (int p : run.phase) loads += p == 0;
+  if (loads < 2) throw io::InputError(curve_csv + ": an FE pair run needs at least 2 loading rows, has " + std::to_string(loads));
+  return run;
+}
+
+UnloadingFit fit_unloading(const io::FeRun& run) {
+  UnloadingFit fit;
+  fit.h_max_over_R = run.h_max_over_R;
+  // h_max, F_max, a_max: the last loading sample (fem unloads from there).
+  std::size_t peak = 0;
+  for (std::size_t i = 0; i < run.phase.size(); ++i)
+    if (run.phase[i] == static_cast<int>(io::FePhase::load)) peak = i;
+  const double h_max = run.h_m[peak], F_max = run.F_N[peak], a_max = run.a_m[peak];
+  std::vector<std::size_t> unload;
+  for (std::size_t i = peak + 1; i < run.phase.size(); ++i)
+    if (run.phase[i] == static_cast<int>(io::FePhase::unload)) unload.push_back(i);
+  const std::string where = "FE run at h_max/R = " + format(run.h_max_over_R);
+  if (!(F_max > 0) || !(h_max > 0)) throw io::InputError(where + ": no compressive force at h_max");
+  if (unload.size() < 2)
+    throw io::InputError(where + ": " + std::to_string(unload.size()) +
+                         " unloading samples, the unloading fit needs at least 2 (fem loading.unload = true)");
+
+  // h_r: fem stops the unloading where the force reaches zero, bracketed within
+  // 1e-4 h_max (load_program.cpp), so a run that got there gives h_r directly
+  // and only n is fitted; otherwise both, from h_r extrapolated from the last
+  // two samples. n starts at Thornton–Ning's 3/2.
+  const std::size_t l = unload.back(), k = unload[unload.size() - 2];
+  const bool reached_zero = run.F_N[l] <= 1e-3 * F_max;
+  double h_r = run.h_m[l];
+  if (!reached_zero && run.F_N[k] > run.F_N[l])
+    h_r = run.h_m[l] - run.F_N[l] * (run.h_m[k] - run.h_m[l]) / (run.F_N[k] - run.F_N[l]);
+  const double lower = std::log(1e-6);
+  double p[2] = {std::clamp(std::log(std::max(h_max - h_r, 1e-6 * h_max) / h_max), lower, 0.0), 1.5};
+
+  ceres::Problem problem;
+  int informative = 0;  // samples with F > 0: the zero-force end carries no slope
+  for (std::size_t i : unload) {
+    informative += run.F_N[i] > 1e-3 * F_max;
+    const UnloadingResidual r{run.h_m[i] / h_max, std::max(run.F_N[i], 0.0) / F_max};
+    if (reached_zero)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedResidualApproach, 1, 1>(
+                                   new FixedResidualApproach{r, p[0]}),
+                               nullptr, p + 1);
+    else
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<UnloadingResidual, 1, 2>(new UnloadingResidual(r)),
+                               nullptr, p);
+  }
+  if (!reached_zero) {
+    problem.SetParameterLowerBound(p, 0, lower);
+    problem.SetParameterUpperBound(p, 0, 0.0);  // h_r >= 0
+  }
+  double* n = p + (reached_zero ? 1 : 0);
+  const int n_index = reached_zero ? 0 : 1;
+  problem.SetParameterLowerBound(n, n_index, 1.0);  // n >= 1: finite stiffness at h_r (the DEM's stable step)
+  problem.SetParameterUpperBound(n, n_index, 20.0);
+  ceres::Solver::Options options;
+  options.max_num_iterations = 200;
+  options.function_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-12;
+  options.gradient_tolerance = 1e-16;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  const int N = static_cast<int>(unload.size());
+  fit.samples = N;
+  fit.rms = std::sqrt(2 * summary.final_cost / N);
+  const double recovery = std::exp(p[0]);
+  fit.residual_approach_over_R = run.h_max_over_R * (1 - recovery);
+  fit.force_exponent = p[1];
+
+  // Standard errors: the covariance scaled by the residual variance (the FE
+  // curve is noise-free: what is left is the misfit of the power law), with
+  // the informative samples' degrees of freedom; none left = not identifiable.
+  // A measured h_r carries the bracketing error, uniform within 1e-4 h_max.
+  fit.residual_approach_se = reached_zero ? 1e-4 * run.h_max_over_R / std::sqrt(3.0) : inf;
+  fit.force_exponent_se = inf;
+  const int dof = informative - (reached_zero ? 1 : 2);
+  ceres::Covariance::Options cov_options;
+  cov_options.algorithm_type = ceres::DENSE_SVD;
+  cov_options.null_space_rank = -1;
+  ceres::Covariance covariance(cov_options);
+  const double* block = reached_zero ? p + 1 : p;
+  std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
+  double C[4];
+  if (dof > 0 && covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(block, block, C)) {
+    const double s2 = 2 * summary.final_cost / dof;
+    if (reached_zero) {
+      if (std::isfinite(C[0])) fit.force_exponent_se = std::sqrt(std::max(C[0] * s2, 0.0));
+    } else if (std::isfinite(C[0]) && std::isfinite(C[3])) {
+      const double dhr = -run.h_max_over_R * recovery;  // d(h_r/R)/d p0
+      fit.residual_approach_se = std::abs(dhr) * std::sqrt(std::max(C[0] * s2, 0.0));
+      fit.force_exponent_se = std::sqrt(std::max(C[3] * s2, 0.0));
+      fit.covariance_hr_n = dhr * C[1] * s2;
+    }
+  }
+
+  // a = a_max xi^m: least squares of ln(a/a_max) = m ln xi through the origin.
+  double Sll = 0, Sly = 0;
+  std::vector<std::pair<double, double>> points;
+  for (std::size_t i : unload) {
+    const double xi = (run.h_m[i] / h_max - 1) / recovery + 1;
+    if (run.a_m[i] > 0 && a_max > 0 && xi > 0 && xi < 1) points.emplace_back(std::log(xi), std::log(run.a_m[i] / a_max));
+  }
+  for (const auto& [lx, y] : points) Sll += lx * lx, Sly += lx * y;
+  if (!points.empty() && Sll > 0) {
+    fit.radius_exponent = std::max(0.0, Sly / Sll);
+    fit.radius_exponent_fitted = true;
+    double ss = 0;
+    for (const auto& [lx, y] : points) ss += (y - fit.radius_exponent * lx) * (y - fit.radius_exponent * lx);
+    fit.radius_exponent_se = points.size() > 1 ? std::sqrt(ss / static_cast<double>(points.size() - 1) / Sll) : inf;
+  } else {
+    fit.radius_exponent_se = inf;  // Hertz's 1/2 kept, not identified
+  }
+  return fit;
+}
+
+double fe_contact_radius_over_R(const std::vector<io::FeRun>& runs, double x) {
+  return fe_loading(runs, x, Column::radius, 1.0);
+}
+
+io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::vector<UnloadingFit>& fits,
+                               const LawFitOptions& o) {
+  if (runs.empty() || runs.size() != fits.size()) throw io::InputError("contact-law fit: no FE runs to build tables from");
+  io::LawTables t;
+  t.reference_stress_Pa = o.reference_stress_Pa;
+  t.reference_radius_m = o.radius_m;
+  t.youngs_modulus_Pa = o.youngs_modulus_Pa;
+  t.poisson_ratio = o.poisson_ratio;
+  t.interpolation = "loglog-linear";
+  t.h_over_R = law_table_nodes(o.h_over_R_min, runs.back().h_max_over_R,
+                               std::max(o.h_over_R_end, runs.back().h_max_over_R), o.points_per_decade);
+  for (double x : t.h_over_R) {
+    double F = fe_loading(runs, x, Column::force, o.reference_stress_Pa);
+    double a = fe_loading(runs, x, Column::radius, 1.0);
+    // The DEM needs F_L strictly increasing and a_L non-decreasing; FE contact
+    // radii move in steps of one surface node, so hold them where they dip.
+    if (!t.loading_force.empty()) {
+      F = std::max(F, t.loading_force.back() * (1 + 1e-12));
+      a = std::max(a, t.loading_contact_radius.back());
+    }
+    t.loading_force.push_back(F);
+    t.loading_contact_radius.push_back(a);
+    const double ratio = across_runs(fits, x, [](const UnloadingFit& f) {
+      return 1 - f.residual_approach_over_R / f.h_max_over_R;  // elastic recovery (h_max - h_r)/h_max
+    });
+    t.residual_approach.push_back(std::max(0.0, x * (1 - ratio)));
+    t.unloading_force_exponent.push_back(across_runs(fits, x, [](const UnloadingFit& f) { return f.force_exponent; }));
+    t.unloading_radius_exponent.push_back(across_runs(fits, x, [](const UnloadingFit& f) { return f.radius_exponent; }));
+    const double area_over_R2 = M_PI * a * a;
+    t.pull_off_force.push_back(o.bond_strength_Pa * area_over_R2 / o.reference_stress_Pa);
+    t.bond_energy_J_per_m2.push_back(o.bond_energy_J_per_m2);
+    t.tangential_bond_force.push_back(o.tangential_bond_strength_Pa * area_over_R2 / o.reference_stress_Pa);
+  }
+  return t;
+}
+
+}  // namespace greenbody::calibrate

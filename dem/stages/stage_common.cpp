@@ -1,0 +1,190 @@
+#include "dem/stages/stage_common.h"
+
+#include <cmath>
+#include <fstream>
+
+#include "common/atomic_file.h"
+#include "common/csv.h"
+#include "dem/io/vtk_output.h"
+
+namespace greenbody::dem::stages {
+
+void apply_local_damping(Particles& P, double alpha, double dt) {
+  if (!(alpha > 0)) return;
+  const auto damp = [&](double& v, double f, double inverse_inertia) {
+    const double dv = alpha * std::abs(f) * inverse_inertia * dt;
+    v = std::abs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+  };
+  for (std::size_t i = 0; i < P.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      damp(P.velocity[i][k], P.force[i][k], P.inverse_mass[i]);
+      damp(P.angular_velocity[i][k], P.torque[i][k], P.inverse_inertia[i]);
+    }
+}
+
+double step_work(const Engine& e, const Vec3& gravity) {
+  const double dt = e.settings().time_step;
+  const Particles& P = e.particles();
+  double work = 0;
+  for (const Wall& w : e.walls()) work -= dt * w.force.dot(w.velocity);
+  for (std::size_t i = 0; i < P.size(); ++i) work += dt * P.mass[i] * gravity.dot(P.velocity[i]);
+  return work;
+}
+
+void CurveTable::add(std::vector<double> values, const std::string& label) {
+  values_.insert(values_.end(), values.begin(), values.end());
+  labels_.push_back(label);
+}
+
+void CurveTable::write(const std::filesystem::path& path) const {
+  std::vector<std::string> header = columns_;
+  header.push_back("stage");
+  io::CsvWriter csv(path, header);
+  csv.comment(comment_);
+  const std::size_t m = columns_.size();
+  // CsvWriter takes a row as an initializer list: write the numbers through
+  // one fixed-width row per column count used here.
+  for (std::size_t r = 0; r < labels_.size(); ++r) {
+    const double* v = values_.data() + r * m;
+    const std::string& s = labels_[r];
+    switch (m) {
+      case 7: csv.row({v[0], v[1], v[2], v[3], v[4], v[5], v[6], s}); break;
+      case 9: csv.row({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], s}); break;
+      default: throw std::logic_error("CurveTable: no row writer for this column count");
+    }
+  }
+  csv.commit();
+}
+
+void CurveTable::save(binary::Writer& out) const {
+  out.put(values_);
+  out.put(labels_);
+}
+
+void CurveTable::load(binary::Reader& in) {
+  in.get(values_);
+  in.get(labels_);
+  if (values_.size() != labels_.size() * columns_.size()) in.fail("holds a curve of another shape");
+}
+
+namespace {
+constexpr std::uint64_t checkpoint_magic = 0x6762646d636b7074ULL;  // "gbdmckpt"
+constexpr std::uint32_t checkpoint_version = 1;
+}  // namespace
+
+void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader& header, const FieldVisitor& fields,
+                      const CurveTable& table, const Engine& engine) {
+  std::ostringstream buffer(std::ios::binary);
+  binary::Writer out(buffer);
+  out.put(checkpoint_magic);
+  out.put(checkpoint_version);
+  out.put(header.command);
+  out.put(header.case_sha256);
+  out.put(header.stage);
+  out.put(header.specimen);
+  std::ostringstream block(std::ios::binary);
+  binary::Writer block_out(block);
+  fields(&block_out, nullptr);
+  out.put(block.str());
+  table.save(out);
+  engine.save_state(buffer);
+  std::filesystem::create_directories(path.parent_path());
+  io::write_file_atomically(path, buffer.str());
+}
+
+CheckpointHeader read_checkpoint(const std::filesystem::path& path, const CheckpointHeader& expected,
+                                 const FieldVisitor& fields, CurveTable* table, Engine* engine) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file)
+    throw io::InputError(path.string() + ": cannot open the checkpoint (run the stages first, or drop --resume)");
+  binary::Reader in(file, path.string());
+  if (in.get<std::uint64_t>() != checkpoint_magic) in.fail("is not a greenbody-dem checkpoint");
+  if (in.get<std::uint32_t>() != checkpoint_version) in.fail("has another checkpoint version");
+  CheckpointHeader h;
+  in.get(h.command);
+  in.get(h.case_sha256);
+  in.get(h.stage);
+  in.get(h.specimen);
+  if (!expected.command.empty() && h.command != expected.command)
+    throw io::InputError(path.string() + ": is a checkpoint of 'greenbody-dem " + h.command + "', not of '" +
+                         expected.command + "'");
+  if (!expected.case_sha256.empty() && h.case_sha256 != expected.case_sha256)
+    throw io::InputError(path.string() + ": was written for another case (sha256 " + h.case_sha256 +
+                         ", this case " + expected.case_sha256 +
+                         "); resume with the case of that run (its effective_case.toml)");
+  std::string block;
+  in.get(block);
+  if (fields) {
+    std::istringstream block_in(block, std::ios::binary);
+    binary::Reader block_reader(block_in, path.string());
+    fields(nullptr, &block_reader);
+  }
+  if (table) table->load(in);
+  else {
+    std::vector<double> v;
+    std::vector<std::string> l;
+    in.get(v);
+    in.get(l);
+  }
+  if (engine) engine->restore_state(file, path.string());
+  return h;
+}
+
+void VtuSeries::write(const Engine& engine, const std::string& stage) {
+  const Particles& P = engine.particles();
+  const std::size_t n = P.size();
+  std::vector<Eigen::Matrix3d> stress;
+  engine.love_weber_stress(stress);
+  vtk::PointField velocity{"velocity_m_per_s", 3, {}}, sigma{"love_weber_stress_Pa", 9, {}},
+      fractured{"fractured", 1, {}};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) velocity.values.push_back(P.velocity[i][k]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) sigma.values.push_back(stress[i](a, b));
+    fractured.values.push_back(engine.fractured(i) ? 1.0 : 0.0);
+  }
+  std::vector<Vec3> from, to;
+  vtk::PointField force{"force_N", 1, {}}, bond{"bond_intact", 1, {}};
+  const ContactLists& L = engine.lists();
+  for (std::size_t i = 0; i < n; ++i)
+    for (auto k = L.pair_begin(i); k < L.pair_end(i); ++k) {
+      const std::size_t j = L.partner(k);
+      const Vec3 f = engine.pair_force(i, j);
+      if (f.squaredNorm() == 0) continue;
+      from.push_back(P.position[i]);
+      to.push_back(P.position[j]);
+      force.values.push_back(f.norm());
+      bond.values.push_back(L.pair_history(k).bond == BondState::intact ? 1.0 : 0.0);
+    }
+  const std::string name = stage + "_" + std::to_string(engine.steps_done());
+  std::filesystem::create_directories(dir_ / "vtu");
+  vtk::write_particles_vtu((dir_ / "vtu" / ("particles_" + name + ".vtu")).string(), P.position, P.radius,
+                           {velocity, sigma, fractured});
+  vtk::write_contacts_vtu((dir_ / "vtu" / ("contacts_" + name + ".vtu")).string(), from, to, {force, bond});
+  times_.push_back(engine.time());
+  names_.push_back(name);
+  vtk::PvdSeries particles((dir_ / "particles.pvd").string()), contacts((dir_ / "contacts.pvd").string());
+  for (std::size_t e = 0; e < names_.size(); ++e) {
+    particles.add(times_[e], "vtu/particles_" + names_[e] + ".vtu");
+    contacts.add(times_[e], "vtu/contacts_" + names_[e] + ".vtu");
+  }
+  particles.write();
+  contacts.write();
+}
+
+void VtuSeries::save(binary::Writer& out) const {
+  out.put(times_);
+  out.put(names_);
+}
+
+void VtuSeries::load(binary::Reader& in) {
+  in.get(times_);
+  in.get(names_);
+  if (times_.size() != names_.size()) in.fail("holds an inconsistent VTU series");
+}
+
+double eta_seconds(double elapsed, long step, long expected) {
+  return step > 0 && expected > step ? elapsed * double(expected - step) / double(step) : 0.0;
+}
+
+}  // namespace greenbody::dem::stages

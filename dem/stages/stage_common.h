@@ -1,0 +1,108 @@
+#pragma once
+// What the stage drivers (compact, crush) share: Cundall's local damping, the
+// curve table they record (kept in memory and written atomically, so a resumed
+// run writes the whole curve again, never a truncated one), and checkpoints.
+//
+// A checkpoint (DIR/state/<name>.ckpt) holds: the command ("compact",
+// "crush"), the sha256 of the effective case it ran, the stage and the
+// driver's own loop state (a list of fields the driver names once for both
+// writing and reading), the rows of the curve so far, and the engine's state
+// (Engine::save_state: particles, walls, contact histories, fracture state,
+// time, counters). The runs use no random numbers after the fill packing (and
+// the per-granule fracture thresholds are drawn once from the seed and saved),
+// so nothing else is needed for a bitwise continuation.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dem/engine/binary_io.h"
+#include "dem/engine/engine.h"
+
+namespace greenbody::dem::stages {
+
+// Cundall (1987) local non-viscous damping, PFC's "local damping": each
+// velocity component is decelerated by alpha |F_k| / m over the step, never
+// reversed; removes energy from oscillation, not from steady motion under a
+// steady load.
+void apply_local_damping(Particles& P, double alpha, double dt);
+
+// Work done on the granules in the last step by the moving walls (minus the
+// force on a wall times its velocity) and by gravity [J].
+double step_work(const Engine& e, const Vec3& gravity);
+
+// Rows of numbers plus a text label (the stage), written at the end and at
+// every checkpoint.
+class CurveTable {
+ public:
+  CurveTable(std::vector<std::string> columns, std::string comment)
+      : columns_(std::move(columns)), comment_(std::move(comment)) {}
+  void add(std::vector<double> values, const std::string& label);
+  void write(const std::filesystem::path& path) const;
+  void save(binary::Writer& out) const;
+  void load(binary::Reader& in);
+  std::size_t rows() const { return labels_.size(); }
+
+ private:
+  std::vector<std::string> columns_;  // numeric columns, then "stage"
+  std::string comment_;
+  std::vector<double> values_;  // row-major
+  std::vector<std::string> labels_;
+};
+
+// The driver's loop state, visited field by field for writing and reading.
+using FieldVisitor = std::function<void(binary::Writer*, binary::Reader*)>;
+
+struct CheckpointHeader {
+  std::string command;     // "compact" | "crush"
+  std::string case_sha256;
+  std::string stage;       // the stage running when it was written
+  // The specimen a later command starts from: compact after eject: {height,
+  // radius} of the ejected compact [m]; empty otherwise.
+  std::vector<double> specimen;
+};
+
+// Writes atomically (a killed run leaves the previous checkpoint whole).
+void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader& header,
+                      const FieldVisitor& fields, const CurveTable& table, const Engine& engine);
+// Reads one; refuses another command or another case (InputError naming the
+// file; an empty expected command or sha256 accepts any). The driver fields are
+// a length-prefixed block, so a reader that does not know them (fields ==
+// nullptr) skips them.
+// The engine must be built with the case's law and settings.
+// engine == nullptr: only the header, the fields and the table are read.
+CheckpointHeader read_checkpoint(const std::filesystem::path& path, const CheckpointHeader& expected,
+                                 const FieldVisitor& fields, CurveTable* table, Engine* engine);
+
+// Helper for FieldVisitor lambdas: f(w, r, x, y, ...) puts or gets each.
+template <class... T>
+void visit_fields(binary::Writer* w, binary::Reader* r, T&... x) {
+  if (w) (w->put(x), ...);
+  else (r->get(x), ...);
+}
+
+// Per-particle and force-chain output every run.vtu_every steps:
+// DIR/vtu/particles_<step>.vtu (radius, velocity, Love–Weber stress,
+// fractured flag), DIR/vtu/contacts_<step>.vtu (one line per touching granule
+// pair, normal force magnitude |F| and bond state), and DIR/particles.pvd,
+// DIR/contacts.pvd listing them in time (dem/io/vtk_output.h). The lists of
+// written files go into checkpoints, so a resumed run extends the series.
+class VtuSeries {
+ public:
+  explicit VtuSeries(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  void write(const Engine& engine, const std::string& stage);
+  void save(binary::Writer& out) const;
+  void load(binary::Reader& in);
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<double> times_;
+  std::vector<std::string> names_;  // "<stage>_<step>"
+};
+
+// "ETA" from the steps done and expected in a stage.
+double eta_seconds(double elapsed, long step, long expected);
+
+}  // namespace greenbody::dem::stages

@@ -1,0 +1,221 @@
+// The contact-law fit end to end: `greenbody-calibrate law` on a stand-in FE
+// solver whose granule-pair curves are the elastic-plastic adhesive preset
+// (Hertz -> Storåkers loading, Thornton–Ning unloading; tests/calibrate/fake_fem.py),
+// so the fitted tabulated law must give back the preset; and the pieces
+// (unloading fit, bond strength) on curves of known parameters.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "calibrate/cli/law_command.h"
+#include "calibrate/law/granule_strength.h"
+#include "calibrate/law/law_fit.h"
+#include "calibrate/law_check.h"
+#include "common/errors.h"
+#include "common/law_file.h"
+#include "dem/law/contact_law.h"
+#include "scratch_dir.h"
+
+namespace greenbody::calibrate {
+namespace {
+
+constexpr double R = 50e-6;
+const dem::ElasticPlasticAdhesiveParameters truth{};  // E 1 GPa, nu 0.3, sigma_y 5 MPa, sigma_b 0.8 MPa, G_b 0.2 J/m^2
+
+dem::LoadingPoint preset_loading(double h, double radius = R) {
+  return dem::ElasticPlasticAdhesiveNormal(truth).loading(h, radius / 2);
+}
+
+class LawFitTest : public greenbody::testing::ScratchDirTest {
+ protected:
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+  // Pull-off tests made by the preset's own bond: F = sigma_b pi a_max^2, one pair of another size.
+  std::filesystem::path pulloff_csv() const {
+    std::string csv = "pair_id,granule_diameter_m,h_max_m,pull_off_force_N\n";
+    int k = 0;
+    for (const auto& [D, x] : std::vector<std::pair<double, double>>{{2 * R, 0.1}, {2 * R, 0.2}, {2 * R, 0.4}, {80e-6, 0.3}}) {
+      const double a = preset_loading(x * D / 2, D / 2).contact_radius;
+      char row[160];
+      std::snprintf(row, sizeof row, "P%d,%.17g,%.17g,%.17g\n", ++k, D, x * D / 2, truth.bond_strength_Pa * M_PI * a * a);
+      csv += row;
+    }
+    return write("pulloff.csv", csv);
+  }
+  config::Case law_case(const std::vector<std::string>& extra = {}) const {
+    const auto material = write("material.toml",
+                                "[material]\nmodel = \"j2\"\nyoungs_modulus_Pa = 1e9\npoisson_ratio = 0.3\n"
+                                "yield_stress_Pa = 5e6\nhardening = \"linear\"\nhardening_modulus_Pa = 0\n");
+    std::vector<std::string> sets = {
+        "inputs.material=\"" + material.string() + "\"",
+        "fem.executable=\"" + std::string(GREENBODY_SOURCE_DIR) + "/tests/calibrate/fake_fem.py\"",
+        "runs.count=7", "runs.h_max_over_R_min=0.005", "bond.energy_J_per_m2=0.2"};
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    return config::from_string(law_schema(), "", "law case", sets);
+  }
+};
+
+TEST_F(LawFitTest, RecoversTheElasticPlasticPresetThroughTheDemLaw) {
+  const auto c = law_case({"inputs.pulloff=\"" + pulloff_csv().string() + "\""});
+  ASSERT_EQ(run_law(c, io::OutputDir(dir_ / "out"), "test", ""), 0);
+  const io::LawFile file = io::read_law_file(dir_ / "out" / "contact_law.h5");
+  const io::LawTables& t = file.tables;
+  ASSERT_EQ(file.fe_runs.size(), 7u);
+
+  // Loading: Hertz and Storåkers are power laws, which log-log interpolation
+  // of the FE samples reproduces exactly; the error sits at the kinks: a
+  // log-slope jump J inside a sample interval of width Delta in ln h costs at
+  // most J Delta/4 (the chord's largest distance from the bent line). Kinks of
+  // the preset (normal_models.h): F bends by J = 1/2 at x_y (Hertz force =
+  // Storåkers force); a by 1/4 at x_p (Hertz pressure = p_y) and at x_y.
+  const double E_star = truth.youngs_modulus_Pa / (2 * (1 - 0.3 * 0.3)), p_y = 3 * truth.yield_stress_Pa;
+  const double x_p = 0.5 * std::pow(3 * M_PI * p_y / (4 * E_star), 2);
+  const double x_y = 0.5 * std::pow(3 * M_PI * p_y * truth.plastic_radius_factor / (2 * E_star), 2);
+  const auto kink_error = [&](double x_k, double J) {
+    // The sample interval around x_k of the shallowest run that reaches it (20 load steps).
+    for (const auto& [name, run] : file.fe_runs)  // ordered by h_max (the names sort so)
+      if (run.h_max_over_R >= x_k) {
+        const double k = std::floor(x_k / (run.h_max_over_R / 20));
+        return J * std::log((k + 1) / k) / 4;
+      }
+    return 1.0;
+  };
+  const double bound_F = kink_error(x_y, 0.5), bound_a = std::max(kink_error(x_p, 0.25), kink_error(x_y, 0.25));
+  std::printf("kinks at h/R = %.4g, %.4g: interpolation bounds F %.2e, a %.2e\n", x_p, x_y, bound_F, bound_a);
+  double worst_F = 0, worst_a = 0, worst_b = 0;
+  for (std::size_t i = 0; i < t.h_over_R.size(); ++i) {
+    const double x = t.h_over_R[i];
+    if (x < 1e-4) continue;
+    const auto L = preset_loading(x * R);
+    worst_F = std::max(worst_F, std::abs(t.loading_force[i] * truth.yield_stress_Pa * R * R / L.force - 1));
+    worst_a = std::max(worst_a, std::abs(t.loading_contact_radius[i] * R / L.contact_radius - 1));
+    const double F_b = truth.bond_strength_Pa * M_PI * L.contact_radius * L.contact_radius;
+    worst_b = std::max(worst_b, std::abs(t.pull_off_force[i] * truth.yield_stress_Pa * R * R / F_b - 1));
+    EXPECT_DOUBLE_EQ(t.bond_energy_J_per_m2[i], 0.2);
+  }
+  std::printf("worst relative error: loading force %.2e, contact radius %.2e, pull-off %.2e\n", worst_F, worst_a, worst_b);
+  EXPECT_LT(worst_F, bound_F);
+  EXPECT_LT(worst_a, bound_a);
+  EXPECT_LT(worst_b, 2 * bound_a + 1e-9);  // F_b ~ a^2
+
+  // Unloading at every run: Thornton–Ning's h_r and n = 3/2, a ~ xi^{1/2}: the
+  // fitted form is exact, so only the solver's tolerance remains.
+  for (const auto& [name, run] : file.fe_runs) {
+    const double h_max = run.h_max_over_R * R;
+    const auto L = preset_loading(h_max);
+    const double h_r = h_max - 3 * L.force / (4 * E_star * L.contact_radius);
+    const auto node = std::lower_bound(t.h_over_R.begin(), t.h_over_R.end(), run.h_max_over_R * (1 - 1e-9));
+    const std::size_t i = node - t.h_over_R.begin();
+    ASSERT_NEAR(t.h_over_R[i] / run.h_max_over_R, 1.0, 1e-9) << name << ": the runs sit on table nodes";
+    EXPECT_NEAR(t.residual_approach[i] * R / h_max, h_r / h_max, 1e-6) << name;
+    EXPECT_NEAR(t.unloading_force_exponent[i], 1.5, 1e-5) << name;
+    EXPECT_NEAR(t.unloading_radius_exponent[i], 0.5, 1e-5) << name;
+  }
+
+  // Bond strength from the pull-off tests (the FE contact radius at their h_max).
+  const auto& p = file.parameters;
+  const auto at = std::find(p.names.begin(), p.names.end(), "bond_strength_Pa") - p.names.begin();
+  ASSERT_LT(static_cast<std::size_t>(at), p.names.size());
+  EXPECT_NEAR(p.values[at] / truth.bond_strength_Pa, 1.0, 0.005);
+  EXPECT_EQ(p.covariance.size(), p.names.size() * p.names.size());
+
+  // The check (the DEM's law against the stored FE curves) passes with margin.
+  const auto report = check_law(file);
+  std::cout << report.table();
+  EXPECT_TRUE(report.passed());
+  int hr_rows = 0;
+  for (const auto& r : report.rows) {
+    if (r.samples > 0) {
+      EXPECT_LT(r.rms, 0.2 * r.tolerance) << r.run << " " << r.branch;
+    }
+    hr_rows += r.branch == residual_approach_branch;
+  }
+  EXPECT_EQ(hr_rows, 7);
+
+  // A doctored run fails the check on that run and branch only.
+  io::LawFile doctored = file;
+  auto& run = doctored.fe_runs.begin()->second;
+  for (std::size_t k = 0; k < run.F_N.size(); ++k)
+    if (run.phase[k] == static_cast<int>(io::FePhase::load)) run.F_N[k] *= 1.1;
+  const auto bad = check_law(doctored);
+  EXPECT_FALSE(bad.passed());
+  for (const auto& r : bad.rows)
+    if (r.branch == "load") {
+      EXPECT_EQ(r.passed(), r.run != doctored.fe_runs.begin()->first) << r.run;
+    }
+}
+
+TEST_F(LawFitTest, WithoutPullOffTestsTheBondComesFromTheCase) {
+  const auto c = law_case({"bond.strength_Pa=1e6", "runs.count=3"});
+  ASSERT_EQ(run_law(c, io::OutputDir(dir_ / "out"), "test", ""), 0);
+  const io::LawFile file = io::read_law_file(dir_ / "out" / "contact_law.h5");
+  EXPECT_NE(file.provenance.command.find("bond parameters from the case file"), std::string::npos);
+  const std::size_t i = file.tables.h_over_R.size() - 1;
+  const double a = file.tables.loading_contact_radius[i];
+  EXPECT_NEAR(file.tables.pull_off_force[i], 1e6 * M_PI * a * a / 5e6, 1e-12);
+  EXPECT_EQ(std::count(file.parameters.names.begin(), file.parameters.names.end(), "bond_strength_Pa"), 0);
+}
+
+TEST_F(LawFitTest, BadInputsAreRefusedBeforeAnyFeRun) {
+  write("bad_pulloff.csv", "pair_id,granule_diameter_m,h_max_m,pull_off_force_N\nP1,-1e-4,5e-6,1e-3\n");
+  try {
+    run_law(law_case({"inputs.pulloff=\"" + (dir_ / "bad_pulloff.csv").string() + "\""}), io::OutputDir(dir_ / "out"), "t", "");
+    FAIL() << "a negative diameter must be refused";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_pulloff.csv:2"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out" / "fe_runs"));
+  EXPECT_THROW(run_law(law_case({"inputs.material=\"" + (dir_ / "missing.toml").string() + "\""}),
+                       io::OutputDir(dir_ / "out"), "t", ""),
+               io::InputError);
+}
+
+TEST(UnloadingFit, RecoversResidualApproachAndExponentOfAPowerLawCurve) {
+  // F = F_max xi^n with n = 2.2 (not the start value 3/2), h_r = 0.6 h_max, and a = a_max xi^0.4.
+  io::FeRun run;
+  run.radius_m = R;
+  run.h_max_over_R = 0.2;
+  const double h_max = 0.2 * R, h_r = 0.6 * h_max, F_max = 0.01, a_max = 10e-6;
+  for (int k = 0; k <= 10; ++k) {
+    run.h_m.push_back(h_max * k / 10), run.F_N.push_back(F_max * std::pow(k / 10.0, 1.3)), run.a_m.push_back(0);
+    run.phase.push_back(0);
+  }
+  run.a_m.back() = a_max;
+  for (int k = 1; k <= 12; ++k) {
+    const double h = h_max - k * (h_max - h_r) / 12 * 1.0;
+    const double xi = (h - h_r) / (h_max - h_r);
+    run.h_m.push_back(h), run.F_N.push_back(F_max * std::pow(xi, 2.2)), run.a_m.push_back(a_max * std::pow(xi, 0.4));
+    run.phase.push_back(1);
+  }
+  const UnloadingFit f = fit_unloading(run);
+  EXPECT_NEAR(f.residual_approach_over_R, 0.6 * 0.2, 1e-7);
+  EXPECT_NEAR(f.force_exponent, 2.2, 1e-5);
+  EXPECT_NEAR(f.radius_exponent, 0.4, 1e-9);
+  EXPECT_TRUE(f.radius_exponent_fitted);
+  EXPECT_LT(f.rms, 1e-7);
+  // A run whose unloading stopped before zero force: h_r and n both fitted, from the shape alone.
+  for (int drop = 0; drop < 3; ++drop) run.h_m.pop_back(), run.F_N.pop_back(), run.a_m.pop_back(), run.phase.pop_back();
+  const UnloadingFit g = fit_unloading(run);
+  EXPECT_NEAR(g.residual_approach_over_R, 0.6 * 0.2, 1e-6);
+  EXPECT_NEAR(g.force_exponent, 2.2, 1e-4);
+  EXPECT_TRUE(std::isfinite(g.force_exponent_se) && std::isfinite(g.residual_approach_se));
+}
+
+TEST(BondStrengthFit, RecoversSigmaBWithAStandardErrorThatCoversTheError) {
+  // Forces with a known relative scatter (+-5 %, alternating): sigma_b within its standard error.
+  std::vector<PullOffTest> tests;
+  const double sigma_b = 0.8e6;
+  for (int k = 0; k < 8; ++k) {
+    const double a = (5 + k) * 1e-6;
+    tests.push_back({"P" + std::to_string(k), 100e-6, 1e-6 * (k + 1), sigma_b * M_PI * a * a * (k % 2 ? 1.05 : 0.95)});
+  }
+  const auto fit = fit_bond_strength(tests, [](double, double h) { return 4e-6 + h; });
+  EXPECT_NEAR(fit.strength, sigma_b, 2 * fit.strength_se);
+  EXPECT_NEAR(fit.rms_relative, 0.05, 0.005);
+}
+
+}  // namespace
+}  // namespace greenbody::calibrate

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# usage: fem_cases.sh GREENBODY_FEM SCRATCH_DIR SOURCE_DIR
+set -u
+fem=$1
+scratch=$2
+src=$3
+source "$src/tests/cli/cli_lib.sh"
+rm -rf "$scratch" && mkdir -p "$scratch"
+cd "$scratch"
+
+cases=(elastic_pair epp_pair linear_hardening_pair plate_friction)
+for c in "${cases[@]}"; do
+  expect 0 "fem/cases/$c.toml loads" "" -- "$fem" "$src/fem/cases/$c.toml" --dry-run --out "dry_$c"
+  expect 0 "fem/cases/$c.toml: effective case written" "" -- test -s "dry_$c/effective_case.toml"
+done
+
+# the plate case end to end on a coarse mesh, small approach: load, unload to
+# zero force; the documented outputs exist with their columns and keys
+expect 0 "plate_friction runs (coarse, h/R = 0.02), prints the Newton table" "|r|/F_scale|unload" -- \
+  "$fem" "$src/fem/cases/plate_friction.toml" --set geometry.refinement=coarse --set loading.h_max_over_R=0.02 \
+  --set loading.load_steps=4 --out run
+expect 0 "curve.csv header" "h_m,F_N,a_m,phase,plastic_dissipation_J" -- head -1 run/curve.csv
+expect 0 "curve.csv has load and unload rows" "load|unload" -- cat run/curve.csv
+expect 0 "summary.json keys" "h_max_m|F_max_N|a_max_m|residual_approach_m|max_penetration_over_a|steps|newton_iterations|wall_time_s" -- \
+  cat run/summary.json
+expect 0 "VTU + PVD written" "" -- test -s run/solution.pvd
+finish

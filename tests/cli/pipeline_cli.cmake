@@ -1,0 +1,8 @@
+# greenbody run end to end (tests/pipeline/pipeline_cli.sh): schema errors,
+# the tiny preset pipeline to its report, rerun reuse, SIGTERM/SIGKILL and
+# resume, unwritable --out.
+if(TARGET greenbody)
+  add_test(NAME cli.pipeline COMMAND bash ${CMAKE_SOURCE_DIR}/tests/pipeline/pipeline_cli.sh $<TARGET_FILE:greenbody>
+                                          ${CMAKE_BINARY_DIR}/scratch/cli_pipeline ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.pipeline PROPERTIES LABELS "cli;pipeline" TIMEOUT 600)
+endif()
