@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cerrno>
 #include <cstdio>
@@ -150,12 +151,47 @@ std::vector<std::string> FemPlateModel::overrides(const PlateRun& r) {
           "loading.unload=true"};
 }
 
+// The plate test of a rate-independent continuum without a length scale is
+// self-similar: at equal h/D the force scales as D^2 (the mesh and the penalty,
+// E/l_face, scale with the granule). Tests of one material whose h_max/R agree
+// within similarity_tolerance share one FE run, done at the first test's size
+// and the group's largest h_max/R, and scaled to each test. The bundled tests
+// (90, 100, 112 um, h_max/R equal to 1e-4) then cost one run per evaluation.
 std::vector<PlateCurve> FemPlateModel::run(const std::vector<PlateRun>& batch) {
+  const auto same_material = [](const J2Material& a, const J2Material& b) {
+    return a.youngs_modulus == b.youngs_modulus && a.poisson_ratio == b.poisson_ratio &&
+           a.yield_stress == b.yield_stress && a.hardening_modulus == b.hardening_modulus;
+  };
+  const auto relative_approach = [](const PlateRun& r) { return r.h_max / (r.diameter / 2); };
+  std::vector<PlateRun> representatives;
+  std::vector<std::size_t> group_of(batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    std::size_t g = 0;
+    while (g < representatives.size() &&
+           !(same_material(representatives[g].material, batch[i].material) &&
+             std::abs(relative_approach(batch[i]) / relative_approach(representatives[g]) - 1.0) <=
+                 similarity_tolerance_))
+      ++g;
+    if (g == representatives.size()) representatives.push_back(batch[i]);
+    PlateRun& rep = representatives[g];
+    rep.h_max = std::max(rep.h_max, relative_approach(batch[i]) * rep.diameter / 2);
+    group_of[i] = g;
+  }
   std::vector<std::vector<std::string>> jobs;
-  for (const auto& r : batch) jobs.push_back(overrides(r));
+  for (const auto& r : representatives) jobs.push_back(overrides(r));
   const auto dirs = runner_.run(jobs);
+  std::vector<PlateCurve> shared;
+  for (const auto& d : dirs) shared.push_back(read_fem_curve(d / "curve.csv"));
   std::vector<PlateCurve> curves;
-  for (const auto& d : dirs) curves.push_back(read_fem_curve(d / "curve.csv"));
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    const double s = batch[i].diameter / representatives[group_of[i]].diameter;
+    PlateCurve c = shared[group_of[i]];
+    for (auto* h : {&c.load_h, &c.unload_h})
+      for (double& x : *h) x *= s;
+    for (auto* F : {&c.load_F, &c.unload_F})
+      for (double& x : *F) x *= s * s;
+    curves.push_back(std::move(c));
+  }
   return curves;
 }
 

@@ -44,13 +44,17 @@ class FemRunner {
 // hardening, the granule at its diameter, loaded to h_max and unloaded.
 class FemPlateModel : public PlateTestModel {
  public:
-  explicit FemPlateModel(FemRunner& runner) : runner_(runner) {}
+  // similarity_tolerance: relative difference of h_max/R below which tests of
+  // one material share a scaled FE run (0: every test its own run).
+  explicit FemPlateModel(FemRunner& runner, double similarity_tolerance = 1e-3)
+      : runner_(runner), similarity_tolerance_(similarity_tolerance) {}
   std::vector<PlateCurve> run(const std::vector<PlateRun>& batch) override;
   std::string name() const override { return "greenbody-fem plate test"; }
   static std::vector<std::string> overrides(const PlateRun& run);
 
  private:
   FemRunner& runner_;
+  double similarity_tolerance_;
 };
 
 // Reads a fem curve.csv (at least h_m,F_N,a_m,phase) into loading and unloading branches.

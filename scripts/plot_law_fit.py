@@ -6,27 +6,14 @@ residuals relative to each run's F_max.
 
 usage: plot_law_fit.py RUN_DIR [--out FIGURE.png]   (default RUN_DIR/law_fit.png)
 """
-import argparse
-import csv
 import os
-import tempfile
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from plotting import plt, rows_by, run_dir_arguments, save_figure
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run")
-    ap.add_argument("--out")
-    args = ap.parse_args()
-    out = args.out or os.path.join(args.run, "law_fit.png")
-    runs = {}
-    with open(os.path.join(args.run, "law_fit_curves.csv"), newline="") as f:
-        for r in csv.DictReader(l for l in f if not l.startswith("#")):
-            runs.setdefault(r["run"], []).append(r)
+    run, out = run_dir_arguments(__doc__, "law_fit.png")
+    runs = rows_by(os.path.join(run, "law_fit_curves.csv"), "run")
     fig, (ax, res) = plt.subplots(1, 2, figsize=(12, 5))
     cmap = plt.get_cmap("viridis")
     for k, (name, rows) in enumerate(sorted(runs.items())):
@@ -50,11 +37,7 @@ def main():
     res.axhline(0, color="k", lw=0.5)
     res.set_title("residuals")
     fig.tight_layout()
-    # Atomic: write beside the target, then rename.
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=os.path.dirname(os.path.abspath(out)))
-    os.close(fd)
-    fig.savefig(tmp, dpi=120)
-    os.replace(tmp, out)
+    save_figure(fig, out, dpi=120)
     print(out)
 
 

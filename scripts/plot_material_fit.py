@@ -4,29 +4,16 @@ the fitted FE curves, one panel per test, and the residuals in noise units.
 
 usage: plot_material_fit.py RUN_DIR [--out FIGURE.png]   (default RUN_DIR/material_fit.png)
 """
-import argparse
-import csv
 import json
 import os
-import tempfile
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from plotting import plt, rows_by, run_dir_arguments, save_figure
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run")
-    ap.add_argument("--out")
-    args = ap.parse_args()
-    out = args.out or os.path.join(args.run, "material_fit.png")
-    tests = {}
-    with open(os.path.join(args.run, "fit_curves.csv"), newline="") as f:
-        for r in csv.DictReader(l for l in f if not l.startswith("#")):
-            tests.setdefault(r["test_id"], []).append(r)
-    report = json.load(open(os.path.join(args.run, "fit_report.json")))
+    run, out = run_dir_arguments(__doc__, "material_fit.png")
+    tests = rows_by(os.path.join(run, "fit_curves.csv"), "test_id")
+    report = json.load(open(os.path.join(run, "fit_report.json")))
     fig, axes = plt.subplots(2, len(tests), figsize=(5 * len(tests), 7), squeeze=False, sharex="col")
     for col, (tid, rows) in enumerate(sorted(tests.items())):
         d = float(rows[0]["granule_diameter_m"])
@@ -54,10 +41,7 @@ def main():
     p = report["parameters"]
     fig.suptitle("  ".join(f"{k} = {v['value']:.4g} ± {v['standard_error']:.2g}" for k, v in p.items()), fontsize=10)
     fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=os.path.dirname(os.path.abspath(out)))
-    os.close(fd)
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, out)
+    save_figure(fig, out, dpi=110)
     print(f"plot_material_fit: wrote {out}")
 
 

@@ -75,6 +75,7 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
 
   FemRunnerOptions runner_options = fem_runner_options(c, out.path_of("fe_runs"), self);
   runner_options.base_overrides.push_back("contact.friction=" + format_real(c.real("tests.plate_friction")));
+  runner_options.progress = true;  // an FE batch (one Jacobian) takes minutes: show each run
   FemRunner runner(runner_options);
   FemPlateModel model(runner);
 

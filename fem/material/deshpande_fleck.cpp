@@ -132,12 +132,7 @@ bool DeshpandeFleck::update(const AxiF& Fv, const History& old, History& updated
   const D t33 = sm + 2.0 * G_ * dev_factor * d33;
   const D t12 = 2.0 * G_ * dev_factor * d12;
 
-  const D* t[4] = {&t11, &t12, &t22, &t33};
-  for (int a = 0; a < 4; ++a) {
-    out.tau[a] = t[a]->v;
-    for (int b = 0; b < 5; ++b) out.dtau_dF[a][b] = t[a]->d[b];
-    if (!std::isfinite(out.tau[a])) return false;
-  }
+  if (!logstrain::store_kirchhoff_stress(t11, t12, t22, t33, out)) return false;
   out.plastic = plastic;
 
   updated = old;

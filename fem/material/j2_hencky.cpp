@@ -109,12 +109,7 @@ bool J2Hencky::update(const AxiF& Fv, const History& old, History& updated, Resp
   const D t33 = p + 2.0 * G_ * factor * d33;
   const D t12 = 2.0 * G_ * factor * e12;
 
-  const D* t[4] = {&t11, &t12, &t22, &t33};
-  for (int a = 0; a < 4; ++a) {
-    out.tau[a] = t[a]->v;
-    for (int b = 0; b < 5; ++b) out.dtau_dF[a][b] = t[a]->d[b];
-    if (!std::isfinite(out.tau[a])) return false;
-  }
+  if (!logstrain::store_kirchhoff_stress(t11, t12, t22, t33, out)) return false;
   out.plastic = plastic;
 
   // History: b_e = exp(2 eps_e), C_p^{-1} = F^{-1} b_e F^{-T}.

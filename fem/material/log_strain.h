@@ -90,4 +90,18 @@ inline std::array<double, 4> plastic_metric(const AxiF& F, const Sym<double>& ep
   return {{A11 * i11 + A12 * i12, A11 * i21 + A12 * i22, A21 * i21 + A22 * i22, be33 / (F[Ftt] * F[Ftt])}};
 }
 
+// Stores the Kirchhoff stress (tau_rr, tau_rz, tau_zz, tau_tt, as AD numbers in
+// the five components of F) and its derivative d tau / d F in the response;
+// false if a component is not finite (the caller then rejects the update).
+inline bool store_kirchhoff_stress(const Dual<5>& t11, const Dual<5>& t12, const Dual<5>& t22, const Dual<5>& t33,
+                                   Response& out) {
+  const Dual<5>* t[4] = {&t11, &t12, &t22, &t33};
+  for (int a = 0; a < 4; ++a) {
+    out.tau[a] = t[a]->v;
+    for (int b = 0; b < 5; ++b) out.dtau_dF[a][b] = t[a]->d[b];
+    if (!std::isfinite(out.tau[a])) return false;
+  }
+  return true;
+}
+
 }  // namespace greenbody::fem::logstrain

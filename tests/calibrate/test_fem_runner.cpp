@@ -30,7 +30,7 @@ TEST_F(FemRunnerTest, RunsInParallelCachesAndReusesFinishedRuns) {
   const std::vector<PlateRun> batch = {run_at(4e6), run_at(5e6), run_at(6e6), run_at(5e6)};
   const auto curves = model.run(batch);
   ASSERT_EQ(curves.size(), 4u);
-  EXPECT_EQ(runner.processes_started(), 3);  // the repeated run goes once
+  EXPECT_EQ(runner.processes_started(), 3);  // the repeated test shares its run
   // The curve is the surrogate's (what the fake solver computes).
   const PlateCurve expected = testing::AnalyticPlateModel::curve(batch[1]);
   EXPECT_NEAR(curves[1].loading_force(10e-6) / expected.loading_force(10e-6), 1.0, 1e-9);
@@ -40,7 +40,27 @@ TEST_F(FemRunnerTest, RunsInParallelCachesAndReusesFinishedRuns) {
   FemPlateModel model2(again);
   model2.run(batch);
   EXPECT_EQ(again.processes_started(), 0);
-  EXPECT_EQ(again.cache_hits(), 4);
+  EXPECT_EQ(again.cache_hits(), 3);
+}
+
+TEST_F(FemRunnerTest, GranulesOfOtherSizesShareOneScaledRun) {
+  FemRunner runner(options());
+  FemPlateModel model(runner);
+  PlateRun small = run_at(5e6), large = run_at(5e6);
+  small.diameter = 90e-6;
+  small.h_max = 0.15 * small.diameter;
+  large.diameter = 112e-6;
+  large.h_max = 0.15 * large.diameter * (1 + 2e-4);  // within the similarity tolerance
+  PlateRun other = large;
+  other.h_max = 0.16 * large.diameter;  // not: its own run
+  const auto curves = model.run({small, large, other});
+  EXPECT_EQ(runner.processes_started(), 2);
+  // F scales as D^2 at equal h/D: the scaled run equals the size's own curve.
+  for (const auto& [curve, run] : {std::pair{curves[0], small}, std::pair{curves[1], large}}) {
+    const PlateCurve own = testing::AnalyticPlateModel::curve(run);
+    const double h = 0.1 * run.diameter;
+    EXPECT_NEAR(curve.loading_force(h) / own.loading_force(h), 1.0, 1e-6);
+  }
 }
 
 TEST_F(FemRunnerTest, AFailedRunIsReportedWithItsLog) {

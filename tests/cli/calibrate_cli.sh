@@ -47,6 +47,8 @@ expect 2 "law: a malformed pull-off file names file and line" "bad_pulloff.csv:2
 expect 0 "law: fit through the FE runner, with pull-off and fracture tests" "law: bond strength|Weibull m|fit within tolerance" -- \
   "$calibrate" law --material m2/material.toml --pulloff "$data/pulloff.csv" --fractures "$data/fractures.csv" \
   --set fem.executable="$fake" --set runs.count=4 --out l2
+expect 0 "plot_material_fit.py draws the material fit" "material_fit.png" -- /usr/bin/python3 "$src/scripts/plot_material_fit.py" m2
+expect 0 "plot_law_fit.py draws the law fit" "law_fit.png" -- /usr/bin/python3 "$src/scripts/plot_law_fit.py" l2
 expect 0 "check passes on the fitted law" "check passed|residual_approach" -- "$calibrate" check l2/contact_law.h5
 expect 1 "check fails when a tolerance is tightened below the fit" "check FAILED" -- \
   "$calibrate" check l2/contact_law.h5 --tolerance-load 1e-12
