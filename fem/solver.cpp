@@ -28,8 +28,8 @@ using namespace dealii;
 
 namespace {
 constexpr double two_pi = 2.0 * M_PI;
-static const unsigned int n_cell_q = std::getenv("GB_CELLQ") ? std::atoi(std::getenv("GB_CELLQ")) : 3;   // QGauss(3): exact for the Q2 mass-type terms
-static const unsigned int n_face_q = std::getenv("GB_FACEQ") ? std::atoi(std::getenv("GB_FACEQ")) : 4;   // contact quadrature per face
+constexpr unsigned int n_cell_q = 3;   // QGauss(3): exact for the Q2 mass-type terms
+constexpr unsigned int n_face_q = 4;   // contact quadrature per face
 
 // P = tau(F_bar) F^{-T} with F_bar = (J_bar/J)^(1/3) F; its derivatives with
 // respect to F at fixed J_bar (A) and with respect to J_bar (AJ), via AD. With
@@ -73,9 +73,9 @@ void first_piola(const AxiF& Fv, double Jbar_v, bool fbar, const Response& r, do
 AxisymmetricSolver::AxisymmetricSolver(const Parameters& p, std::shared_ptr<const Material> material)
     : prm_(p),
       material_(material ? std::move(material) : make_material(p.material)),
-      fe_(FE_Q<2>(std::getenv("GB_FEDEG") ? std::atoi(std::getenv("GB_FEDEG")) : 2), 2),
+      fe_(FE_Q<2>(2), 2),
       dof_(tria_),
-      mapping_(std::getenv("GB_MAPQ") ? std::atoi(std::getenv("GB_MAPQ")) : 2) {
+      mapping_(2) {
   if (Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) != 1)
     throw SolverError("greenbody-fem: this version runs on one MPI rank; start it without mpirun -np > 1");
   make_mesh(prm_.geometry, tria_);

@@ -31,7 +31,10 @@ void add_material_tables(config::Schema& s) {
       .boolean("fit_hardening", true, "identify the hardening modulus (false: keep the initial guess)")
       .integer("max_iterations", 20, "Levenberg-Marquardt iterations at most", Range::between(1, 500))
       .real("huber_scale", 3.0, "", "Huber loss threshold in units of the estimated noise", Range::above(0))
-      .real("log_step", 0.01, "", "central-difference step in ln(parameter)", Range{1e-6, 0.5, false, false});
+      .real("log_step", 0.01, "", "central-difference step in ln(parameter)", Range{1e-6, 0.5, false, false})
+      .boolean("start_grid", true,
+               "start Levenberg-Marquardt from the best of the closed-form guess and a 3 x 3 (sigma_y0, H) grid "
+               "of FE runs around it (9 more runs)");
 }
 
 config::Schema material_schema() {
@@ -85,6 +88,7 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
   options.max_iterations = static_cast<int>(c.integer("fit.max_iterations"));
   options.huber_scale = c.real("fit.huber_scale");
   options.log_step = c.real("fit.log_step");
+  options.start_grid = c.boolean("fit.start_grid");
 
   out.write_effective_case(c, command);
   std::printf("material: %zu plate tests from %s; FE model %s (%s), %d jobs\n", tests.size(), tests_file.c_str(),

@@ -187,9 +187,63 @@ J2Material initial_guess(const std::vector<PlateTest>& tests, double nu) {
   return m;
 }
 
+namespace {
+
+// Huber cost of the tests for one material (the objective Ceres minimises).
+double huber_cost(const std::vector<PlateTest>& tests, const std::vector<PlateCurve>& curves, std::size_t first,
+                  double huber_scale) {
+  double cost = 0;
+  for (std::size_t t = 0; t < tests.size(); ++t) {
+    const auto F = predicted_forces(tests[t], curves[first + t]);
+    for (std::size_t i = 0; i < F.size(); ++i) {
+      const double r = std::abs(F[i] - tests[t].force[i]) / tests[t].noise[i];
+      cost += r <= huber_scale ? 0.5 * r * r : huber_scale * (r - 0.5 * huber_scale);
+    }
+  }
+  return cost;
+}
+
+}  // namespace
+
+J2Material best_start_on_grid(const std::vector<PlateTest>& tests, PlateTestModel& model, const J2Material& guess,
+                              const MaterialFitOptions& options) {
+  // The closed-form guess of sigma_y0 and H leans on the small-deformation
+  // plate solution (mean pressure 3 sigma at a/R -> 0); at h/D ~ 0.15 the mean
+  // pressure falls with a/R and hides the hardening (H comes out near zero).
+  // A 3 x 3 grid of FE runs around it (sigma_y0 x {0.7, 1, 1.4},
+  // H = sigma_y0 x {0.1, 1, 10}), one batch, picks the start of the local
+  // Levenberg-Marquardt search.
+  std::vector<J2Material> candidates = {guess};
+  for (const double fs : {0.7, 1.0, 1.4})
+    for (const double fh : {0.1, 1.0, 10.0}) {
+      J2Material m = guess;
+      m.yield_stress = fs * guess.yield_stress;
+      m.hardening_modulus = fh * guess.yield_stress;
+      candidates.push_back(m);
+    }
+  std::vector<PlateRun> batch;
+  for (const auto& m : candidates)
+    for (const auto& t : tests) batch.push_back({m, t.diameter, t.h_max()});
+  const auto curves = model.run(batch);
+  std::size_t best = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const double cost = huber_cost(tests, curves, k * tests.size(), options.huber_scale);
+    if (options.verbose)
+      std::printf("start %zu  cost %.5e  E %.4e  sigma_y0 %.4e  H %.4e\n", k, cost, candidates[k].youngs_modulus,
+                  candidates[k].yield_stress, candidates[k].hardening_modulus);
+    if (cost < best_cost) best = k, best_cost = cost;
+  }
+  std::fflush(stdout);
+  return candidates[best];
+}
+
 MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestModel& model,
                                const MaterialFitOptions& options) {
-  return fit_material(tests, model, initial_guess(tests, options.poisson_ratio), options);
+  const J2Material guess = initial_guess(tests, options.poisson_ratio);
+  const J2Material start =
+      options.start_grid && options.fit_hardening ? best_start_on_grid(tests, model, guess, options) : guess;
+  return fit_material(tests, model, start, options);
 }
 
 MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestModel& model, const J2Material& start,

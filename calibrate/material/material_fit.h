@@ -27,6 +27,7 @@ struct MaterialFitOptions {
   int max_iterations = 30;
   double huber_scale = 3.0;            // in units of the noise sigma
   double log_step = 0.01;              // central-difference step in ln(parameter)
+  bool start_grid = true;              // start from the best of a 3 x 3 (sigma_y0, H) grid around the guess
   bool verbose = true;                 // a progress line per iteration
 };
 
@@ -62,6 +63,10 @@ struct MaterialFitResult {
 // h_max - h_r = 2 * 3 F_max/(4 E* a_max) (rigid plates: E* = E/(1 - nu^2))
 // gives E.
 J2Material initial_guess(const std::vector<PlateTest>& tests, double poisson_ratio);
+// The lowest-cost material of the guess and a 3 x 3 grid of (sigma_y0, H)
+// around it, evaluated as one batch of the model.
+J2Material best_start_on_grid(const std::vector<PlateTest>& tests, PlateTestModel& model, const J2Material& guess,
+                              const MaterialFitOptions& options);
 
 MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestModel& model,
                                const MaterialFitOptions& options = {});
