@@ -12,10 +12,6 @@ namespace {
 
 using D = Dual<5>;
 
-// closed-form r-z block ln/exp, shared with the porous model
-using logstrain::exp_sym2;
-using logstrain::log_sym2;
-
 // Local Newton for q_tr - 3 G dg - sigma_y(ep + dg) = 0 on [0, q_tr / 3G],
 // safeguarded by bisection. Returns false if not converged.
 bool solve_return(const Hardening& hard, double G, double q_tr, double ep, double& dg) {
@@ -51,19 +47,9 @@ bool J2Hencky::update(const AxiF& Fv, const History& old, History& updated, Resp
   const double det2 = Fv[Frr] * Fv[Fzz] - Fv[Frz] * Fv[Fzr];
   if (!(det2 > 0.0) || !(Fv[Ftt] > 0.0) || !std::isfinite(det2)) return false;
 
-  // b_e^trial = F C F^T on the block, C = C_p^{-1}_n.
-  const double c11 = old.cp_inv[0], c12 = old.cp_inv[1], c22 = old.cp_inv[2], c33 = old.cp_inv[3];
-  const D FC11 = F[Frr] * c11 + F[Frz] * c12, FC12 = F[Frr] * c12 + F[Frz] * c22;
-  const D FC21 = F[Fzr] * c11 + F[Fzz] * c12, FC22 = F[Fzr] * c12 + F[Fzz] * c22;
-  const D b11 = FC11 * F[Frr] + FC12 * F[Frz];
-  const D b12 = FC11 * F[Fzr] + FC12 * F[Fzz];
-  const D b22 = FC21 * F[Fzr] + FC22 * F[Fzz];
-  const D b33 = F[Ftt] * F[Ftt] * c33;
-
-  D e11, e12, e22;
-  log_sym2(b11, b12, b22, e11, e12, e22);
-  e11 = 0.5 * e11; e12 = 0.5 * e12; e22 = 0.5 * e22;
-  const D e33 = 0.5 * log(b33);
+  // eps^trial = 1/2 ln(F C_p^{-1}_n F^T).
+  const logstrain::Sym<D> e = logstrain::trial_strain(F, old.cp_inv);
+  const D e11 = e[0], e12 = e[1], e22 = e[2], e33 = e[3];
 
   const D tr = e11 + e22 + e33;
   const D d11 = e11 - tr / 3.0, d22 = e22 - tr / 3.0, d33 = e33 - tr / 3.0;
@@ -120,17 +106,7 @@ bool J2Hencky::update(const AxiF& Fv, const History& old, History& updated, Resp
     const double f = factor.v, trv = tr.v;
     const double ee11 = trv / 3.0 + f * d11.v, ee22 = trv / 3.0 + f * d22.v;
     const double ee33 = trv / 3.0 + f * d33.v, ee12 = f * e12.v;
-    double be11, be12, be22;
-    exp_sym2(2.0 * ee11, 2.0 * ee12, 2.0 * ee22, be11, be12, be22);
-    const double be33 = std::exp(2.0 * ee33);
-    // F^{-1} on the block
-    const double i11 = Fv[Fzz] / det2, i12 = -Fv[Frz] / det2, i21 = -Fv[Fzr] / det2, i22 = Fv[Frr] / det2;
-    const double A11 = i11 * be11 + i12 * be12, A12 = i11 * be12 + i12 * be22;
-    const double A21 = i21 * be11 + i22 * be12, A22 = i21 * be12 + i22 * be22;
-    updated.cp_inv[0] = A11 * i11 + A12 * i12;
-    updated.cp_inv[1] = A11 * i21 + A12 * i22;
-    updated.cp_inv[2] = A21 * i21 + A22 * i22;
-    updated.cp_inv[3] = be33 / (Fv[Ftt] * Fv[Ftt]);
+    updated.cp_inv = logstrain::plastic_metric(Fv, {{ee11, ee12, ee22, ee33}});
   }
   return true;
 }
