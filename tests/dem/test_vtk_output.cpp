@@ -235,7 +235,8 @@ print('python reader: ok')
 
 TEST_F(VtkOutput, IndependentPythonReaderAcceptsTheFiles) {
   const char* python = "/usr/bin/python3";
-  if (!std::filesystem::exists(python)) GTEST_SKIP() << "no " << python;
+  // A dependency (scripts/install-deps.sh installs it): missing fails, never skips.
+  ASSERT_TRUE(std::filesystem::exists(python)) << "no " << python << ": run scripts/install-deps.sh";
   const std::vector<Vec3> x = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   std::vector<double> vel(12);
   for (std::size_t i = 0; i < vel.size(); ++i) vel[i] = 0.5 * double(i);
