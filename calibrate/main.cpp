@@ -56,16 +56,20 @@ int main(int argc, char** argv) {
 
   const config::Schema material_schema = calibrate::material_schema();
   cli::CaseOptions material_options;
-  std::string tests_file;
+  std::string tests_file, material_file, pulloff_file, fractures_file;
   auto* material = cli::add_case_command(app, "material", "Identify the granule material (fit.model: J2 with linear "
                                          "hardening, porous Deshpande-Fleck, or compare both by BIC) by Ceres least "
                                          "squares of FE plate tests against every measured test; writes material.toml, "
-                                         "fit_report.json, fit_curves.csv, material_fit.png",
+                                         "fit_report.json, fit_curves.csv, material_fit.png; with --fractures also "
+                                         "the Weibull fracture threshold at the fitted material: fracture.toml, "
+                                         "fracture_criterion.csv, weibull.png",
                                          material_options, material_schema);
+  material->add_option("--case", material_options.case_file, "case file (same as the positional argument)");
   material->add_option("--tests", tests_file, "plate tests CSV (same as --set tests.plate_tests=FILE)");
+  material->add_option("--fractures", fractures_file,
+                       "fracture tests CSV: the Weibull fracture threshold at the fitted material (inputs.fractures)");
 
   // law and all share the inputs of the law step.
-  std::string material_file, pulloff_file, fractures_file;
   const auto add_law_inputs = [&](CLI::App& sub, cli::CaseOptions& options) {
     sub.add_option("--case", options.case_file, "case file (same as the positional argument)");
     sub.add_option("--pulloff", pulloff_file, "pull-off tests CSV: identifies the bond strength (inputs.pulloff)");
@@ -120,7 +124,7 @@ int main(int argc, char** argv) {
       if (!tests_file.empty()) options.overrides.push_back("tests.plate_tests=" + quoted_absolute(tests_file));
     };
     if (material->parsed()) {
-      if (!tests_file.empty()) material_options.overrides.push_back("tests.plate_tests=\"" + tests_file + "\"");
+      add_inputs(material_options);  // --tests, --fractures (relative to the working directory)
       const auto c = cli::load_case(material_options, material_schema);
       return run_into(material_options.out_dir,
                       [&](const io::OutputDir& out) { return calibrate::run_material(c, out, command, self); });

@@ -99,6 +99,18 @@ void reject_inapplicable_keys(const config::Case& c, const Parameters& p, const 
     for (const auto& k : c.schema().find_table("bond")->keys)
       if (k.name != "strength_Pa")
         keys.reject({b + k.name}, "bond.strength_Pa = 0 (no bond)", "set bond.strength_Pa > 0");
+  } else if (p.contact.kind == "granule_pair") {
+    // Mirror symmetry of an equal pair: both bonded surfaces move radially
+    // alike, their relative slip is zero (as friction does nothing between
+    // two similar bodies, Johnson 1985 sec. 5.4), so a shear strength of the
+    // bond could never act.
+    keys.reject({"bond.tangential_strength_Pa", "bond.tangential_separation_energy_J_m2"},
+                "contact.kind = \"granule_pair\" (the bonded surfaces of an equal pair do not slip relative to "
+                "each other)",
+                "set contact.kind = \"plate\" (a granule bonded to the plates)");
+  } else if (!(p.bond.tangential_strength_Pa > 0)) {
+    keys.reject({"bond.tangential_separation_energy_J_m2"}, "bond.tangential_strength_Pa = 0 (no tangential bond)",
+                "set bond.tangential_strength_Pa > 0");
   }
   if (!p.loading.unload)
     keys.reject({"loading.reload"}, "loading.unload = false (reloading follows the unloading)",
@@ -165,6 +177,12 @@ config::Schema case_schema() {
             Range::at_least(0))
       .real("separation_energy_J_m2", d.bond.separation_energy_J_m2, "J/m^2",
             "work of separation G_b per bonded area (> 0 when strength_Pa > 0)", Range::at_least(0))
+      .real("tangential_strength_Pa", d.bond.tangential_strength_Pa, "Pa",
+            "tangential bond strength tau_b (0: the bond acts normally only); mixed-mode law of Camanho & "
+            "Davila 2002 (quadratic onset, Benzeggagh-Kenane propagation, eta = 1.45); contact.kind = plate only",
+            Range::at_least(0))
+      .real("tangential_separation_energy_J_m2", d.bond.tangential_separation_energy_J_m2, "J/m^2",
+            "mode II separation energy G_IIc per bonded area (0: = separation_energy_J_m2)", Range::at_least(0))
       .integer("tension_steps", d.bond.tension_steps, "steps over the expected tension branch (adaptive)",
                Range::between(1, 100000));
   s.table("loading", "The load program: approach-controlled loading to h_max, unloading to zero force")
@@ -216,6 +234,8 @@ Parameters parameters_from_case(const config::Case& c) {
   p.contact.tangential_penalty = c.real("contact.tangential_penalty");
   p.bond.strength_Pa = c.real("bond.strength_Pa");
   p.bond.separation_energy_J_m2 = c.real("bond.separation_energy_J_m2");
+  p.bond.tangential_strength_Pa = c.real("bond.tangential_strength_Pa");
+  p.bond.tangential_separation_energy_J_m2 = c.real("bond.tangential_separation_energy_J_m2");
   p.bond.tension_steps = static_cast<unsigned>(c.integer("bond.tension_steps"));
   p.loading.h_max_over_R = c.real("loading.h_max_over_R");
   p.loading.load_steps = static_cast<unsigned>(c.integer("loading.load_steps"));
@@ -245,9 +265,9 @@ Parameters parameters_from_case(const config::Case& c) {
     throw io::InputError(where + ": key 'contact.friction': the symmetry plane of a granule pair is frictionless; "
                          "use contact.kind = \"plate\" for friction");
   if (p.bond.strength_Pa > 0) {
-    if (p.contact.kind != "granule_pair" || p.geometry.geometry != "quarter_disk")
-      throw io::InputError(where + ": key 'bond.strength_Pa': a bond needs the granule pair (contact.kind = "
-                           "\"granule_pair\", geometry.mesh = \"quarter_disk\")");
+    if (p.geometry.geometry != "quarter_disk")
+      throw io::InputError(where + ": key 'bond.strength_Pa': a bond needs the granule (geometry.mesh = "
+                           "\"quarter_disk\": a granule pair, or a granule between plates)");
     if (!(p.bond.separation_energy_J_m2 > 0))
       throw io::InputError(where + ": key 'bond.separation_energy_J_m2': must be > 0 when bond.strength_Pa > 0");
     if (!p.loading.unload || !p.loading.h_values_over_R.empty())

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "fem/material/dual.h"
+
 namespace greenbody::fem {
 
 struct ContactState {
@@ -116,8 +118,11 @@ struct BondState {
 // penetrating at h_max (form_bonds: the edge of the contact between the last
 // penetrating quadrature point and the interpolated zero of the gap); its
 // bond is made stress-free there, the opening counts from that gap.
+// opening_factor: Delta per unit opening gap, 2 on the symmetry plane of a
+// pair (both granules open by g), 1 on a rigid plate (the plate stays put).
 inline ContactState bonded_contact(double gap, double eps_n, const CohesiveLaw& law, double area_ratio,
-                                   double kappa_old, bool frozen, BondState& b, double gap_at_bonding = 0.0) {
+                                   double kappa_old, bool frozen, BondState& b, double gap_at_bonding = 0.0,
+                                   double opening_factor = 2.0) {
   b.kappa = kappa_old;
   b.broken = kappa_old >= law.delta_f();
   const double opening_gap = gap - gap_at_bonding;
@@ -129,7 +134,7 @@ inline ContactState bonded_contact(double gap, double eps_n, const CohesiveLaw& 
   ContactState s;
   s.gap = gap;
   s.active = true;
-  const double delta = 2.0 * opening_gap;
+  const double delta = opening_factor * opening_gap;
   double t = 0.0, dt = 0.0;  // t(Delta), dt/dDelta
   if (delta >= kappa_old && !frozen) {
     const auto e = law.envelope(delta);
@@ -150,8 +155,125 @@ inline ContactState bonded_contact(double gap, double eps_n, const CohesiveLaw& 
     if (frozen) b.kappa = std::max(kappa_old, delta);
   }
   s.pressure = -area_ratio * t;
-  s.stiffness = 2.0 * area_ratio * dt;  // d p / d(-g)
+  s.stiffness = opening_factor * area_ratio * dt;  // d p / d(-g)
   return s;
+}
+
+// Mixed-mode bond (optional tangential strength, bond.tangential_strength_Pa
+// > 0): the bilinear law of CohesiveLaw in the effective opening, after
+// Camanho & Davila 2002 (NASA/TM-2002-211737), with one damage variable d for
+// both modes. Openings: Delta_n (normal, > 0 opening; <Delta_n> its positive
+// part) and Delta_s (tangential, relative slip of the two bonded surfaces),
+// the same initial stiffness k0 for both (Camanho & Davila: one penalty; no
+// measured shear/normal stiffness ratio of a binder bridge to use instead):
+//   lambda = sqrt(<Delta_n>^2 + Delta_s^2),  B = Delta_s^2 / lambda^2 (shear share;
+//            B = 1 in compression),
+//   onset, quadratic criterion (t_n/sigma_b)^2 + (t_s/tau_b)^2 = 1 on k0 Delta:
+//            lambda_0 = ((1 - B)/Delta_0n^2 + B/Delta_0s^2)^(-1/2),
+//            Delta_0n = sigma_b/k0, Delta_0s = tau_b/k0,
+//   propagation, Benzeggagh & Kenane 1996 (Compos. Sci. Technol. 56, 439):
+//            G_c(B) = G_Ic + (G_IIc - G_Ic) B^eta, lambda_f = 2 G_c / (k0 lambda_0),
+//   damage on the envelope d = lambda_f (lambda - lambda_0) / (lambda (lambda_f - lambda_0)),
+//   d = max(d_old, d(lambda, B)) (irreversible; the damage, not lambda_max, is the
+//            history, so a change of mode mix never heals a bond: Turon et al.
+//            2006, NASA/TM-2004-213277),
+//   t_n = (1 - d) k0 <Delta_n>,  t_s = (1 - d) k0 Delta_s.
+// Why B-K and not the power law: B-K is the criterion Camanho & Davila
+// recommend (it fitted the mixed-mode bending data of AS4/PEEK over the whole
+// range, where the power law needs a different exponent at each end), it is
+// exact at both pure modes and lambda_f stays in closed form. eta = 1.45 is
+// their AS4/PEEK value; no mixed-mode data exist for granule binder bridges.
+// Along a proportional path the work of separation is G_c(B) (triangle
+// 0.5 k0 lambda_0 lambda_f); pure mode I is CohesiveLaw (lambda_0 = Delta_0,
+// lambda_f = Delta_f). In compression (<Delta_n> = 0) the normal part is the
+// penalty contact (bonded_contact) and the tangential bond acts in pure mode II
+// while d < 1. frozen: d is held at d_old (secant, as CohesiveLaw).
+inline constexpr double kBenzeggaghKenaneExponent = 1.45;
+
+struct MixedModeCohesiveLaw {
+  double normal_strength = 0.0;   // sigma_b, Pa
+  double shear_strength = 0.0;    // tau_b, Pa (> 0)
+  double normal_energy = 0.0;     // G_Ic = G_b, J/m^2
+  double shear_energy = 0.0;      // G_IIc, J/m^2
+  double k0 = 0.0;                // Pa/m, on Delta_n and on Delta_s
+  double eta = kBenzeggaghKenaneExponent;
+  double fracture_energy(double B) const {
+    return normal_energy + (shear_energy - normal_energy) * (B > 0.0 ? std::pow(B, eta) : 0.0);
+  }
+  double lambda_0(double B) const {
+    const double d0n = normal_strength / k0, d0s = shear_strength / k0;
+    return 1.0 / std::sqrt((1.0 - B) / (d0n * d0n) + B / (d0s * d0s));
+  }
+  double lambda_f(double B) const { return 2.0 * fracture_energy(B) / (k0 * lambda_0(B)); }
+  // Envelope damage at the openings (Delta_n already its positive part), any
+  // scalar type (double, or Dual for the consistent tangent).
+  template <class T>
+  T envelope_damage(const T& dn, const T& ds) const;
+};
+
+namespace detail {
+inline double bk_power(double B, double eta) { return B > 0.0 ? std::pow(B, eta) : 0.0; }
+template <int N>
+Dual<N> bk_power(const Dual<N>& B, double eta) {  // eta >= 1: the slope at B = 0 is 0
+  return B.v > 0.0 ? chain(B, std::pow(B.v, eta), eta * std::pow(B.v, eta - 1.0)) : Dual<N>(0.0);
+}
+}  // namespace detail
+
+template <class T>
+T MixedModeCohesiveLaw::envelope_damage(const T& dn, const T& ds) const {
+  using std::sqrt;
+  const T lambda2 = dn * dn + ds * ds;
+  if (value_of(lambda2) <= 0.0) return T(0.0);
+  const T B = ds * ds / lambda2;
+  const double d0n = normal_strength / k0, d0s = shear_strength / k0;
+  const T l0 = 1.0 / sqrt((1.0 - B) / (d0n * d0n) + B / (d0s * d0s));
+  const T Gc = normal_energy + (shear_energy - normal_energy) * detail::bk_power(B, eta);
+  const T lf = 2.0 * Gc / (k0 * l0);
+  const T lambda = sqrt(lambda2);
+  if (value_of(lambda) <= value_of(l0)) return T(0.0);
+  if (value_of(lambda) >= value_of(lf)) return T(1.0);
+  return lf * (lambda - l0) / (lambda * (lf - l0));
+}
+
+// Interface tractions of the mixed-mode bond and their derivatives with
+// respect to the openings (consistent tangent, including the cross terms of
+// the shared damage).
+struct MixedBondResponse {
+  double t_n = 0.0, t_s = 0.0;  // Pa per area at bonding: t_n > 0 tensile, t_s along +Delta_s
+  double dtn_dn = 0.0, dtn_ds = 0.0, dts_dn = 0.0, dts_ds = 0.0;  // Pa/m
+  double damage = 0.0;     // updated d
+  double overshoot = 0.0;  // d(lambda, B) - d_old of this opening (> 0: a frozen state violates the law)
+  bool broken = false;     // d = 1
+  bool softening = false;  // d > 0
+};
+
+inline MixedBondResponse mixed_mode_bond(const MixedModeCohesiveLaw& law, double delta_n, double delta_s,
+                                         double d_old, bool frozen) {
+  MixedBondResponse r;
+  r.damage = d_old;
+  if (d_old >= 1.0) {
+    r.broken = true;
+    return r;
+  }
+  using D = Dual<2>;
+  const bool open = delta_n > 0.0;
+  const D dn = open ? D::variable(delta_n, 0) : D(0.0);
+  const D ds = D::variable(delta_s, 1);
+  const D d_env = law.envelope_damage(dn, ds);
+  r.overshoot = d_env.v - d_old;
+  const D d = (!frozen && d_env.v > d_old) ? d_env : D(d_old);
+  r.damage = d.v;
+  r.broken = d.v >= 1.0;
+  r.softening = d.v > 0.0;
+  if (r.broken) return r;
+  const D tn = (1.0 - d) * law.k0 * dn, ts = (1.0 - d) * law.k0 * ds;
+  r.t_n = tn.v;
+  r.t_s = ts.v;
+  r.dtn_dn = tn.d[0];
+  r.dtn_ds = tn.d[1];
+  r.dts_dn = ts.d[0];
+  r.dts_ds = ts.d[1];
+  return r;
 }
 
 // Bonded fraction of each face quadrature point (form_bonds): the fraction of

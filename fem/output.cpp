@@ -3,6 +3,7 @@
 #include <deal.II/base/data_out_base.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
 #include <deal.II/fe/mapping_q_eulerian.h>
 #include <deal.II/numerics/data_out.h>
 
@@ -117,6 +118,37 @@ void write_summary_json(const std::string& path, const Parameters& p, const RunS
   write_file_atomically(path, s.str());
 }
 
+Vector<double> vtu_point_displacement(const Mapping<2>& mapping, const DoFHandler<2>& dof, const Vector<double>& u) {
+  // MappingQEulerian places a support point at X_Q1 + shift, X_Q1 its
+  // position under the bilinear map of the cell's vertices (deal.II 9.4
+  // mapping_q_eulerian.cc: the FEValues it evaluates the shift with have no
+  // mapping, so the default MappingQ1): a Q2 edge midpoint on the arc then
+  // sits on the chord, l^2 / (8 R) inside the sphere. Adding X_mapping - X_Q1
+  // at every support point (zero at the vertices, so those stay bit-identical)
+  // puts the VTU points at X + u on the geometry the solver integrates on
+  // (its MappingQ(2) with the arc and transfinite manifolds of fem/mesh.h).
+  const FiniteElement<2>& fe = dof.get_fe();
+  const Quadrature<2> support(fe.get_unit_support_points());
+  const MappingQ<2> chords(1);
+  FEValues<2> on_geometry(mapping, fe, support, update_quadrature_points);
+  FEValues<2> on_chords(chords, fe, support, update_quadrature_points);
+  Vector<double> shift(u);
+  std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+  std::vector<bool> done(dof.n_dofs(), false);
+  for (const auto& cell : dof.active_cell_iterators()) {
+    on_geometry.reinit(cell);
+    on_chords.reinit(cell);
+    cell->get_dof_indices(dofs);
+    for (unsigned int i = 0; i < dofs.size(); ++i) {
+      if (done[dofs[i]]) continue;  // a shared dof: the same point from either cell
+      done[dofs[i]] = true;
+      const unsigned int k = fe.system_to_component_index(i).first;
+      shift[dofs[i]] += on_geometry.quadrature_point(i)[k] - on_chords.quadrature_point(i)[k];
+    }
+  }
+  return shift;
+}
+
 void AxisymmetricSolver::write_vtu(const std::string& dir, unsigned int index, double h) {
   const unsigned int nc = tria_.n_active_cells();
   Vector<double> s_rr(nc), s_zz(nc), s_tt(nc), s_rz(nc), s_vm(nc), s_1(nc), eps_p(nc), p_c(nc), density(nc);
@@ -158,7 +190,8 @@ void AxisymmetricSolver::write_vtu(const std::string& dir, unsigned int index, d
         p_c[c] = std::max(p_c[c], penalty_contact(ffv.quadrature_point(q)[1] + fvals[q][1], eps_n).pressure);
     });
   }
-  MappingQEulerian<2, Vector<double>> moved(2, dof_, u_);
+  const Vector<double> shift = vtu_point_displacement(mapping_, dof_, u_);
+  MappingQEulerian<2, Vector<double>> moved(2, dof_, shift);
   DataOut<2> out;
   out.attach_dof_handler(dof_);
   std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(

@@ -37,10 +37,17 @@ struct ContactParameters {
 
 // Bonded unloading of a granule pair (issue 4 part 1, fem/contact.h
 // CohesiveLaw): the area in contact at h_max stays bonded to the symmetry
-// plane; the run unloads past zero force into tension until it separates.
+// plane (or to the plate of a plate test); the run unloads past zero force
+// into tension until it separates.
 struct BondParameters {
   double strength_Pa = 0.0;              // sigma_b; 0: no bond (exactly the unbonded unloading)
   double separation_energy_J_m2 = 0.0;   // G_b, work of separation per bonded area
+  // Optional tangential bond (fem/contact.h MixedModeCohesiveLaw): tau_b; 0:
+  // the bond acts normally only (exactly the law above). Only on the plate
+  // (contact.kind = "plate"): on the symmetry plane of an equal pair the two
+  // bonded surfaces slide alike, there is no relative slip to resist.
+  double tangential_strength_Pa = 0.0;
+  double tangential_separation_energy_J_m2 = 0.0;  // G_IIc; 0: = G_b
   unsigned int tension_steps = 40;       // steps over the expected tension branch (adaptive)
 };
 

@@ -79,6 +79,9 @@ AxisymmetricSolver::AxisymmetricSolver(const Parameters& p, std::shared_ptr<cons
       mapping_(2) {
   if (Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) != 1)
     throw SolverError("greenbody-fem: this version runs on one MPI rank; start it without mpirun -np > 1");
+  if (tangential_bond() && prm_.contact.kind != "plate")
+    throw SolverError("greenbody-fem: key 'bond.tangential_strength_Pa': the tangential bond needs contact.kind = "
+                      "\"plate\" (the bonded surfaces of an equal pair do not slip relative to each other)");
   make_mesh(prm_.geometry, tria_);
   setup_system();
 }
@@ -123,6 +126,9 @@ void AxisymmetricSolver::setup_system() {
   bond_gap_.assign(active_.size(), 0.0);
   kappa_.assign(active_.size(), 0.0);
   kappa_accepted_ = kappa_;
+  bond_xr_.assign(active_.size(), 0.0);
+  damage_.assign(active_.size(), 0.0);
+  damage_accepted_ = damage_;
   if (std::getenv("GREENBODY_FEM_DIAGNOSTICS")) {
     const QGauss<2> qc(n_cell_q);
     FEValues<2> fv(mapping_, fe_, qc, update_JxW_values | update_quadrature_points);
@@ -305,25 +311,63 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
       // from two-cycling between stick (stiffness eps_T) and slip (none).
       const double eps_t = prm_.contact.tangential_penalty * E / cell->face(f)->diameter();
       const CohesiveLaw bond = cohesive_law(eps_n);
+      const double n_factor = bond_opening_factor();
+      const bool mixed = tangential_bond();
+      const MixedModeCohesiveLaw mixed_law = mixed ? mixed_mode_law(eps_n) : MixedModeCohesiveLaw{};
       for (unsigned int q = 0; q < qf.size(); ++q) {
         const Point<2> X = ffv.quadrature_point(q);
         const std::size_t idx = (cell->active_cell_index() * GeometryInfo<2>::faces_per_cell + f) * n_face_q + q;
         const double gap = X[1] + fvals[q][1];
+        const double x_r = X[0] + fvals[q][0];
         const double w = two_pi * X[0] * ffv.JxW(q);
         const bool bonded = bond_ratio_[idx] > 0.0;
         BondState bs;
-        const ContactState s = bonded ? bonded_contact(gap, eps_n, bond, bond_ratio_[idx], kappa_accepted_[idx],
-                                                       bond_frozen_, bs, bond_gap_[idx])
-                                      : penalty_contact(gap, eps_n);
+        ContactState s;
+        // mixed-mode bond (tangential bond on the plate): radial traction on
+        // the granule and the 2x2 derivative D[a][b] = d t_a / d u_b
+        // (a, b = r, z) of the traction vector (t_r, p)
+        const bool mixed_point = bonded && mixed;
+        MixedBondResponse mb;
+        double t_r = 0.0, D[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+        if (mixed_point) {
+          const double ratio = bond_ratio_[idx], opening_gap = gap - bond_gap_[idx];
+          // Delta_s = x_r - x_r at bonding: the relative slip against the rigid plate
+          mb = mixed_mode_bond(mixed_law, n_factor * opening_gap, x_r - bond_xr_[idx], damage_accepted_[idx],
+                               bond_frozen_);
+          damage_[idx] = mb.damage;
+          bs.broken = mb.broken;
+          bs.softening = mb.softening;
+          if (opening_gap <= 0.0 || mb.broken) {  // compression: the penalty contact, as bonded_contact
+            s = penalty_contact(gap, eps_n);
+            s.active = s.active || !mb.broken;
+          } else {
+            s.gap = gap;
+            s.active = true;
+            s.pressure = -ratio * mb.t_n;
+            s.stiffness = n_factor * ratio * mb.dtn_dn;
+            D[1][0] = -ratio * mb.dtn_ds;
+          }
+          if (!mb.broken) {
+            t_r = -ratio * mb.t_s;
+            D[0][0] = -ratio * mb.dts_ds;
+            D[0][1] = -ratio * n_factor * mb.dts_dn;
+          }
+          D[1][1] = -s.stiffness;
+        } else {
+          s = bonded ? bonded_contact(gap, eps_n, bond, bond_ratio_[idx], kappa_accepted_[idx], bond_frozen_, bs,
+                                      bond_gap_[idx], n_factor)
+                     : penalty_contact(gap, eps_n);
+        }
         if (bonded) {
-          kappa_[idx] = bs.kappa;
+          if (!mixed) kappa_[idx] = bs.kappa;
           bond_area_total_ += bond_ratio_[idx] * w;
           if (!bs.broken) {
             bond_area_intact_ += bond_ratio_[idx] * w;
             ++n_intact_bonds_;
-            bond_overshoot_ = std::max(bond_overshoot_, (2.0 * (gap - bond_gap_[idx]) -
-                                                         std::max(kappa_accepted_[idx], bond.delta_0())) /
-                                                            bond.delta_f());
+            bond_overshoot_ = std::max(bond_overshoot_, mixed ? mb.overshoot
+                                                              : (n_factor * (gap - bond_gap_[idx]) -
+                                                                 std::max(kappa_accepted_[idx], bond.delta_0())) /
+                                                                    bond.delta_f());
           }
         }
         const char now = s.active ? 1 : 0;
@@ -337,16 +381,32 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
         // within this step is anchored where it is at the end of the step
         // (no tangential traction in its first step; the standard choice for
         // a node-to-rigid-surface penalty, error of order one step's slip).
+        // An intact bond on the plate: the tangential bond holds the point
+        // (no friction besides it); without one, friction acts where the
+        // bonded point is pressed (p > 0), not in tension.
         FrictionState fr;
-        const double x_r = X[0] + fvals[q][0];
         anchor_[idx] = x_r;
-        if (mu > 0.0 && active_accepted_[idx]) {
+        const bool bond_intact = bonded && !bs.broken;
+        if (mu > 0.0 && active_accepted_[idx] && !(bond_intact && (mixed || !(s.pressure > 0.0)))) {
           fr = coulomb_friction(x_r, anchor_accepted_[idx], s, eps_n, eps_t, mu);
           anchor_[idx] = fr.anchor;
           if (fr.slip) ++res.n_slip;
         }
-        contact_samples_.push_back({idx, X[0], x_r, s.pressure, fr.traction, fr.slip, bonded && !bs.broken,
-                                    bonded && !bs.broken && bs.kappa > bond.delta_0()});
+        // an intact mixed-mode bond: its traction vector and 2x2 block; a
+        // broken one is the penalty contact (with friction) below
+        const bool mixed_assembly = mixed_point && !bs.broken;
+        contact_samples_.push_back({idx, X[0], x_r, s.pressure, mixed_assembly ? t_r : fr.traction, fr.slip,
+                                    bond_intact,
+                                    bond_intact && (mixed ? mb.softening : bs.kappa > bond.delta_0()),
+                                    bonded ? x_r - bond_xr_[idx] : 0.0});
+        if (mixed_assembly) {  // K = -d r / d u, r += (t_r, p) phi
+          for (unsigned int i = 0; i < dpc; ++i) {
+            const double phi_i = ffv.shape_value(i, q);
+            rc(i) += (comp[i] == 1 ? s.pressure : t_r) * phi_i * w;
+            for (unsigned int j = 0; j < dpc; ++j) Kc(i, j) -= D[comp[i]][comp[j]] * phi_i * ffv.shape_value(j, q) * w;
+          }
+          continue;
+        }
         for (unsigned int i = 0; i < dpc; ++i) {
           const double phi_i = ffv.shape_value(i, q);
           if (comp[i] == 1) {
@@ -477,11 +537,14 @@ void AxisymmetricSolver::accept() {
   active_accepted_ = active_;
   anchor_accepted_ = anchor_;
   kappa_accepted_ = kappa_;
+  damage_accepted_ = damage_;
   h_previous_ = h_accepted_;
   F_contact_previous_ = F_contact_acc_;
   h_accepted_ = h_trial_;
   F_contact_acc_ = F_contact_;
   F_max_run_ = std::max({F_max_run_, std::abs(F_contact_), std::abs(F_reaction_)});
+  for (const auto& c : contact_samples_)  // the converged state's samples
+    if (c.bonded) summary_.max_bond_slip = std::max(summary_.max_bond_slip, std::abs(c.bond_slip));
 }
 
 void AxisymmetricSolver::reject() {
@@ -489,8 +552,26 @@ void AxisymmetricSolver::reject() {
   active_ = active_accepted_;
 }
 
+// k0 = eps_N / opening factor: dt/dg = eps_N, the bond is as stiff as the
+// penalty contact it continues (fem/contact.h)
 CohesiveLaw AxisymmetricSolver::cohesive_law(double eps_n) const {
-  return CohesiveLaw{prm_.bond.strength_Pa, prm_.bond.separation_energy_J_m2, 0.5 * eps_n};
+  return CohesiveLaw{prm_.bond.strength_Pa, prm_.bond.separation_energy_J_m2,
+                     prm_.contact.kind == "plate" ? eps_n : 0.5 * eps_n};
+}
+
+// G_IIc = 0 (unset): the mode II energy is G_b, a mode-independent
+// toughness (B-K then gives G_c = G_b at every mix).
+MixedModeCohesiveLaw AxisymmetricSolver::mixed_mode_law(double eps_n) const {
+  const auto& b = prm_.bond;
+  const CohesiveLaw normal = cohesive_law(eps_n);
+  MixedModeCohesiveLaw m;
+  m.normal_strength = b.strength_Pa;
+  m.shear_strength = b.tangential_strength_Pa;
+  m.normal_energy = b.separation_energy_J_m2;
+  m.shear_energy = b.tangential_separation_energy_J_m2 > 0.0 ? b.tangential_separation_energy_J_m2
+                                                             : b.separation_energy_J_m2;
+  m.k0 = normal.k0;
+  return m;
 }
 
 void AxisymmetricSolver::form_bonds() {
@@ -529,11 +610,23 @@ void AxisymmetricSolver::form_bonds() {
       for (unsigned int q = 0; q < qf.size(); ++q) {
         const std::size_t idx = (cell->active_cell_index() * GeometryInfo<2>::faces_per_cell + f) * n_face_q + q;
         if (!(fraction[q] > 0.0)) continue;
+        if (tangential_bond()) {  // the same condition at every mode mix
+          const MixedModeCohesiveLaw m = mixed_mode_law(eps_n);
+          for (int k = 0; k <= 100; ++k)
+            if (m.lambda_f(k / 100.0) < 2.0 * m.lambda_0(k / 100.0))
+              throw SolverError("greenbody-fem: keys 'bond.separation_energy_J_m2', "
+                                "'bond.tangential_separation_energy_J_m2': the mixed-mode separation energy "
+                                "G_c(B = " + std::to_string(k / 100.0) + ") = " +
+                                std::to_string(m.fracture_energy(k / 100.0)) +
+                                " J/m^2 is below k0 lambda_0^2 for the bond stiffness k0 = " + std::to_string(m.k0) +
+                                " Pa/m of this mesh (the softening would be steeper than the elastic rise); raise "
+                                "them, lower the strengths or raise contact.penalty");
+        }
         if (law.delta_f() < 2.0 * law.delta_0())
           throw SolverError("greenbody-fem: key 'bond.separation_energy_J_m2': G_b = " +
                             std::to_string(law.separation_energy) + " J/m^2 is below sigma_b^2 / k0 = " +
                             std::to_string(law.strength * law.strength / law.k0) +
-                            " J/m^2 for the bond stiffness k0 = contact.penalty E / (2 l_face) of this mesh "
+                            " J/m^2 for the bond stiffness k0 = contact.penalty E / (2 l_face) (pair; / l_face on the plate) of this mesh "
                             "(the softening would be steeper than the elastic rise); raise it, lower "
                             "bond.strength_Pa or raise contact.penalty");
         // deformed / reference area of the surface element: hoop stretch
@@ -545,7 +638,9 @@ void AxisymmetricSolver::form_bonds() {
         for (unsigned int i = 0; i < 2; ++i) t[i] += grads[q][i] * T;
         bond_ratio_[idx] = fraction[q] * (X[0] + vals[q][0]) / X[0] * t.norm();
         bond_gap_[idx] = std::max(0.0, X[1] + vals[q][1]);
+        bond_xr_[idx] = X[0] + vals[q][0];
         kappa_[idx] = kappa_accepted_[idx] = 0.0;
+        damage_[idx] = damage_accepted_[idx] = 0.0;
         area += bond_ratio_[idx] * two_pi * X[0] * ffv.JxW(q);
       }
     });

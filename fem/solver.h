@@ -61,6 +61,7 @@ struct ContactSample {
   bool slip = false;           // Coulomb slip (else stick; false also without friction)
   bool bonded = false;         // an intact bond (bond.strength_Pa > 0, unloading)
   bool bond_damaged = false;   // an intact bond past its peak (kappa > Delta_0)
+  double bond_slip = 0.0;      // x_r - x_r at bonding of a bonded point (0 otherwise), m
 };
 
 struct RunSummary {
@@ -75,6 +76,9 @@ struct RunSummary {
   // relaxation passes through unstable crack jumps
   double pull_off_force = 0.0, work_of_separation = 0.0, bonded_radius = 0.0;
   unsigned int bond_relaxations = 0;
+  // largest |x_r - x_r at bonding| of an intact bonded point over the
+  // accepted states (the slip of the bonded surface), m
+  double max_bond_slip = 0.0;
 };
 
 class AxisymmetricSolver {
@@ -155,6 +159,13 @@ class AxisymmetricSolver {
   void log(const std::string& s) const;
   void run_tension();
   CohesiveLaw cohesive_law(double eps_n) const;  // bond: from zero force through pull-off to separation
+  MixedModeCohesiveLaw mixed_mode_law(double eps_n) const;  // bond with bond.tangential_strength_Pa > 0
+  // Bond openings per unit gap and per unit radial displacement of the
+  // surface point: 2 and 0 on the symmetry plane of a pair (the mirror
+  // granule opens by the same g; it slides alike, no relative slip), 1 and 1
+  // on the rigid plate.
+  double bond_opening_factor() const { return prm_.contact.kind == "plate" ? 1.0 : 2.0; }
+  bool tangential_bond() const { return prm_.bond.tangential_strength_Pa > 0.0; }
   double force_scale() const;
 
   Parameters prm_;
@@ -175,6 +186,8 @@ class AxisymmetricSolver {
   std::vector<double> bond_ratio_;                // bond: deformed/reference area at bonding, 0 = not bonded
   std::vector<double> bond_gap_;                  // bond: gap at bonding (> 0 at the contact edge), m
   std::vector<double> kappa_, kappa_accepted_;    // bond: largest opening Delta (damage history), m
+  std::vector<double> bond_xr_;                   // bond: deformed radius at bonding (tangential bond), m
+  std::vector<double> damage_, damage_accepted_;  // bond: damage d of the mixed-mode law (tangential bond)
   bool bond_frozen_ = false;
   double bond_area_total_ = 0.0, bond_area_intact_ = 0.0, bond_overshoot_ = 0.0;
   unsigned int n_intact_bonds_ = 0;

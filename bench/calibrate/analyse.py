@@ -7,7 +7,8 @@ the "s CPU" of calibrate's progress line), and the idle 2-core estimate.
     bench/calibrate/analyse.py [--csv] [--runs] SCRATCH/LEVEL [JOBS]
 
 Phases, from the lines calibrate prints: material = "all: step 1/2" to
-"all: step 2/2"; bond = "law: bond: inverse FE" to "law: material E"; law grid
+"all: step 2/2"; bond = "all: step 2/2" (the closed-form start's loading run,
+then the inverse FE) to "law: material E"; law grid
 + fracture = from "law: material E" (its FE batch: the pair runs and, last, the
 fracture plate run) to the end (law fit, file).
 
@@ -91,12 +92,16 @@ def analyse(level_dir, jobs):
             last_t = float(t)
         except ValueError:
             continue
-        for prefix, name in (("all: step 1/2", "material"), ("all: step 2/2", "law"),
-                             ("law: bond: inverse FE", "bond"), ("law: material E", "grid")):
-            if body.startswith(prefix) and name not in marks:
-                marks[name] = last_t
-                if name in PHASES:
-                    phase = name
+        # "all: step 2/2" opens the bond phase: the closed-form start's FE
+        # loading run (bond.strength_Pa = 0) comes before "law: bond: inverse FE".
+        for prefix, names in (("all: step 1/2", ("material",)), ("all: step 2/2", ("law", "bond")),
+                              ("law: material E", ("grid",))):
+            if body.startswith(prefix):
+                for name in names:
+                    if name not in marks:
+                        marks[name] = last_t
+                        if name in PHASES:
+                            phase = name
         m = re.match(r"fe: (\d+) runs, (\d+) cached, (\d+) to run", body)
         if m:
             batches.append({"phase": phase, "requested": int(m.group(1)), "cached": int(m.group(2)), "runs": []})

@@ -19,9 +19,9 @@
 # Prints one table row per level and writes SCRATCH/results.csv.
 #
 # Phases (from the lines calibrate prints): material = "all: step 1/2" to
-# "all: step 2/2"; bond = "law: bond: inverse FE" to "law: material E"; law
-# grid + fracture = the FE batch after "law: material E" (the fracture plate
-# run is its last job, identified by its cache folder) to the end. FE runs of a
+# "all: step 2/2"; bond = "all: step 2/2" (the closed-form start's loading run,
+# then the inverse FE) to "law: material E"; law grid + fracture = the FE
+# batches after "law: material E" to the end. FE runs of a
 # phase = the "to run" counts of its "fe: N runs, C cached, P to run" batches.
 # Each finished run prints its own CPU seconds (calibrate/fem_runner.cpp), so
 # per batch the idle 2-core wall is at least max(sum CPU / jobs, longest run);

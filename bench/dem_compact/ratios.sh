@@ -109,7 +109,8 @@ print("greenbody die-fill-compact ratios, %d alternating run(s) each, medians; f
 print("(wall = the loop's wall time; CPU = the process's user + sys seconds)")
 if "threads" in parts:
     one = load("threads1", 1)
-    print("N = %d, %d steps: 1 thread %.4e p-steps/s" % (one["particles"], one["steps"], one["particle_steps_per_s"]))
+    print("N = %d, %d steps: 1 thread %.4e p-steps/s, %d list builds (%.0f per 1000 steps)" % (
+        one["particles"], one["steps"], one["particle_steps_per_s"], one["rebuilds"], 1000.0 * one["rebuilds"] / one["steps"]))
     show("2 threads / 1 thread, particle-steps/s (wall)", *ratio("threads2", "threads1", "particle_steps_per_s"), ">= 1.7")
     show("  dense phase (last 10 % of the steps)", *ratio("threads2", "threads1", "dense_particle_steps_per_s"), "")
     show("  CPU seconds, 2 threads / 1 thread", *ratio("threads2", "threads1", "cpu_s"), "~1")

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Validation of the fem granule physics (issue 4) at the converged mesh:
-#   run.sh [all|pulloff|energy|plate|friction|scaling|convergence|fine|tables] [OUT]
+#   run.sh [all|pulloff|energy|regime|plate|friction|scaling|convergence|fine|tables] [OUT]
 # pulloff   bonded pair, strength-controlled (sigma_b 1 MPa, G_b 1 J/m^2):
 #           h_max/R 0.05 / 0.1 / 0.2 / 0.3 on `medium`, 0.1 also on `fine`
 # energy    the regime sweep at fixed a_max (h_max/R 0.1, sigma_b 2 MPa, G_LIST=...
 #           G_b over three decades; coarse + 2 pole levels)
+# regime    the same sweep on `medium` (the converged mesh; REGIME_G="..." the
+#           G_b, REGIME_FINE="..." those also on `fine`): OUT/regime.csv and
+#           OUT/regime.png (the points and both asymptotes, also beside this script)
 # plate     porous (Deshpande-Fleck, D0 0.48) vs J2 plate test, mu 0.3, to h/D 0.2,
 #           unload, reload
 # friction  J2 (linear hardening) and porous plate test, mu 0 / 0.1 to h/R 0.3
@@ -34,7 +37,8 @@ fem() {
   for s in "$@"; do sets+=(--set "$s"); done
   if [[ -s "$OUT/$name/summary.json" ]]; then echo "  $name: done before"; return 0; fi
   local t0=$SECONDS
-  if nice "$FEM" "$ROOT/$case" --out "$OUT/$name" --set output.vtu_every=0 "${sets[@]}" > "$OUT/$name.log" 2>&1; then
+  [[ $case == /* ]] || case=$ROOT/$case
+  if nice "$FEM" "$case" --out "$OUT/$name" --set output.vtu_every=0 "${sets[@]}" > "$OUT/$name.log" 2>&1; then
     echo "  $name: $((SECONDS - t0)) s"
   else
     echo "  $name: FAILED after $((SECONDS - t0)) s, see $OUT/$name.log" >&2
@@ -42,6 +46,12 @@ fem() {
 }
 
 bond=examples/granule/bonded_pair.toml
+# The bonded case without its [bond] table, in OUT (fem rejects the bond keys
+# when bond.strength_Pa = 0); prints its path.
+unbonded_case() {
+  sed '/^\[bond\]/,/^\[/{/^\[bond\]/d;/^\[/!d}' "$ROOT/$bond" > "$OUT/unbonded_pair.toml"
+  echo "$OUT/unbonded_pair.toml"
+}
 pulloff() {
   echo "== pull-off vs h_max (strength-controlled), medium and fine"
   for H in 0.05 0.1 0.2 0.3; do fem "pulloff_medium_$H" $bond geometry.refinement=medium loading.h_max_over_R=$H; done
@@ -52,9 +62,28 @@ energy() {
   local mesh=(geometry.refinement=coarse geometry.pole_refinements=2 geometry.pole_zone_over_R=0.4
               loading.h_max_over_R=0.1 loading.load_steps=10)
   # the unbonded unloading on the same mesh: F_u(a), the reference of the general JKR/Maugis balance
-  fem energy_unbonded $bond "${mesh[@]}" bond.strength_Pa=0
+  fem energy_unbonded "$(unbonded_case)" "${mesh[@]}"
   for G in ${G_LIST:-0.005 0.02 0.08 0.3 1.2 5}; do
     fem "energy_G$G" $bond "${mesh[@]}" bond.strength_Pa=2e6 bond.separation_energy_J_m2=$G
+  done
+}
+# The regime sweep on the converged mesh (medium; README "Bond regimes"):
+# h_max/R 0.1 (the default 20 load steps, as pulloff_medium_0.1), sigma_b 2 MPa,
+# G_b over three decades, so psi = E* G_b / (sigma_b^2 a_max) spans both
+# regimes; plus the unbonded unloading on the same mesh (F_u(c) of the LEFM
+# reference). REGIME_FINE="G ..." also runs those G_b on `fine`.
+regime() {
+  echo "== regime sweep on medium, h_max/R 0.1, sigma_b 2 MPa, G_b ${REGIME_G:-0.005 0.02 0.08 0.3 1.2 5} J/m^2"
+  local m
+  for m in medium ${REGIME_FINE:+fine}; do
+    local mesh=(geometry.refinement=$m loading.h_max_over_R=0.1)
+    # REGIME_NO_UNBONDED=1: not the unbonded run (another run.sh in parallel makes it)
+    [[ -n ${REGIME_NO_UNBONDED:-} ]] || fem "regime_unbonded_$m" "$(unbonded_case)" "${mesh[@]}"
+    local list=${REGIME_G:-0.005 0.02 0.08 0.3 1.2 5}
+    [[ $m == fine ]] && list=$REGIME_FINE
+    for G in $list; do
+      fem "regime_G${G}_$m" $bond "${mesh[@]}" bond.strength_Pa=2e6 bond.separation_energy_J_m2=$G
+    done
   done
 }
 # The J2 runs use plate_fracture.toml (J2, linear hardening: same E, nu,
@@ -110,8 +139,8 @@ fine() {
   done
 }
 case $what in
-  all) energy; plate; friction; scaling; convergence; fine; pulloff ;;
-  pulloff|energy|plate|friction|scaling|convergence|fine) $what ;;
+  all) energy; regime; plate; friction; scaling; convergence; fine; pulloff ;;
+  pulloff|energy|regime|plate|friction|scaling|convergence|fine) $what ;;
   tables) ;;
   *) echo "run.sh: unknown part '$what'" >&2; exit 2 ;;
 esac

@@ -53,11 +53,13 @@ def state_at(run_dir, h_over_R):
 
 def surface_points(state, R):
     """{reference r/R (rounded): (current r, current z, u_r)} of the points on
-    the granule surface. The VTU places each point at X' + u with X' on the
-    straight-sided (Q1) cell, so an edge midpoint sits off the sphere by the
-    sagitta (l^2 / 8R, 3e-4 R on medium at the pole) while the solver's
-    geometry is the sphere: X' is projected back radially from the centre
-    (0, R) (exact for vertices and the manifold's edge midpoints)."""
+    the granule surface. fem/output.cpp places each VTU point at X + u with X
+    on the solver's curved geometry (the sphere; tests/fem/test_output.cpp);
+    VTUs written before that had X' on the straight-sided (Q1) cell, an edge
+    midpoint off the sphere by the sagitta (l^2 / 8R, 3e-4 R on medium at the
+    pole). Either way X is projected radially from the centre (0, R) onto the
+    sphere (exact for vertices and edge midpoints; for the current VTU only the
+    single-precision rounding of the file's points)."""
     out = {}
     for p, u in zip(state["points"], state["displacement_m"]):
         X = (p[0] - u[0], p[1] - u[1])

@@ -74,8 +74,14 @@ def lefm_pull_off(unbonded, Es, G, a_max):
     unloading force at contact radius c (from the unbonded run on the same
     mesh; below its last contact sample, Hertz-like F_u ~ c^3). The most
     tensile value over c <= a_max is the pull-off (stable under approach
-    control). Returns (F_pull, c)."""
-    pts = sorted((p["a_m"], p["F_N"]) for p in unbonded["curve"] if p["phase"] == "unload" and p["a_m"] > 0)
+    control). Samples with a < 0.1 a_max are not used: just before release
+    the contact radius (the interpolated zero of the gap) of a nearly point
+    contact is below one contact face and not resolved (medium: a = 0.005 R
+    at F = 3e-7 N, F/a^3 ten times the Hertz value of its neighbours), and a
+    line from there would overstate F_u(c) over the whole range; F_u ~ c^3
+    below the smallest kept sample, as before. Returns (F_pull, c)."""
+    pts = sorted((p["a_m"], p["F_N"]) for p in unbonded["curve"]
+                 if p["phase"] == "unload" and p["a_m"] >= 0.1 * a_max)
     if not pts:
         return float("nan"), float("nan")
     best = (-1.0, 0.0)
@@ -95,11 +101,22 @@ def lefm_pull_off(unbonded, Es, G, a_max):
     return best
 
 
-def energy_rows(out):
-    unbonded = load(out, "energy_unbonded")
+def work_returned(s):
+    """Work the pair gives back from h_max to the end of the run, int F d(-h)
+    over every step after loading (tension counts negative); as
+    tests/fem/test_bond.cpp work_returned."""
+    c = s["curve"]
+    k = 0
+    while k + 1 < len(c) and c[k + 1]["phase"] == "load":
+        k += 1
+    return sum(0.5 * (c[i - 1]["F_N"] + c[i]["F_N"]) * (c[i - 1]["h_m"] - c[i]["h_m"]) for i in range(k + 1, len(c)))
+
+
+def energy_rows(out, prefix="energy_G", unbonded_name="energy_unbonded", suffix=""):
+    unbonded = load(out, unbonded_name)
     res = []
     for name in sorted(os.listdir(out)):
-        if not name.startswith("energy_G"):
+        if not name.startswith(prefix) or not name.endswith(suffix) or not os.path.isdir(os.path.join(out, name)):
             continue
         s = load(out, name)
         if s is None or s["pull_off_force_N"] <= 0:
@@ -121,6 +138,13 @@ def energy_rows(out):
                         kendall_c=F / math.sqrt(8 * math.pi * Es * G * c ** 3) if c > 0 else float("nan"),
                         lefm=lefm_pull_off(unbonded, Es, G, a) if unbonded else (float("nan"), float("nan")),
                         W=s["work_of_separation_J"] / (G * math.pi * s["bonded_radius_m"] ** 2),
+                        # energy balance against the unbonded unloading from the same h_max,
+                        # and the extra plastic dissipation of the bonded run after h_max
+                        W_balance=(work_returned(unbonded) - work_returned(s)) / (G * math.pi * s["bonded_radius_m"] ** 2)
+                        if unbonded else float("nan"),
+                        dD=(s["curve"][-1]["plastic_dissipation_J"] - unbonded["curve"][-1]["plastic_dissipation_J"])
+                        / (G * math.pi * s["bonded_radius_m"] ** 2) if unbonded else float("nan"),
+                        E_star=Es, Fmax=s["F_max_N"], name=name, mesh=s["refinement"],
                         wall=s["wall_time_s"], dofs=s["n_dofs"]))
     res.sort(key=lambda r: r["G"])
     return res
@@ -154,6 +178,136 @@ def energy_png(res, out):
     ax.legend(fontsize=8)
     fig.tight_layout()
     save_figure(fig, os.path.join(out, "bond_regimes.png"))
+
+
+# The regime sweep on the converged mesh (run.sh regime): regime parameter
+# psi = E* G_b / (sigma_b^2 a_max), the cohesive length E* G_b / sigma_b^2
+# over the bonded radius (issue 4: "separation energy large against
+# sigma_b^2 a_max / E*" = psi >> 1, strength-controlled). Asymptotes, both as
+# F / (sigma_b pi a_max^2): strength 1; energy (Griffith balance on the
+# unloaded granule, lefm_pull_off) F_LEFM(G_b) / (sigma_b pi a_max^2).
+def regime_rows(out, mesh):
+    res = energy_rows(out, prefix="regime_G", unbonded_name=f"regime_unbonded_{mesh}", suffix=f"_{mesh}")
+    for r in res:
+        r["mesh"] = mesh  # the run name's, the key of its unbonded reference
+    return res
+
+
+def local_exponents(res):
+    """d ln F / d ln G_b between successive points, at the geometric mean psi."""
+    return [(math.sqrt(p["psi"] * q["psi"]), math.log(q["F"] / p["F"]) / math.log(q["G"] / p["G"]))
+            for p, q in zip(res, res[1:])]
+
+
+def regime_transition(out, res):
+    """(psi where the asymptotes cross: F_LEFM = sigma_b pi a_max^2,
+        psi where the measured d ln F / d ln G_b falls through 1/2, halfway
+        between the energy (1) and the strength (0) exponents; log-interpolated)."""
+    if not res:
+        return float("nan"), float("nan")
+    r0 = res[0]
+    unbonded = load(out, f"regime_unbonded_{r0['mesh']}")
+    strength = r0["sb"] * math.pi * r0["a"] ** 2
+    cross = float("nan")
+    # F_LEFM grows with G_b: bisect ln G on [1e-4, 1e2] J/m^2
+    lo, hi = math.log(1e-4), math.log(1e2)
+    f = lambda lg: lefm_pull_off(unbonded, r0["E_star"], math.exp(lg), r0["a"])[0] - strength  # noqa: E731
+    if unbonded and f(lo) < 0 < f(hi):
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
+        cross = r0["E_star"] * math.exp(0.5 * (lo + hi)) / (r0["sb"] ** 2 * r0["a"])
+    measured = float("nan")
+    ex = local_exponents(res)
+    for (p0, e0), (p1, e1) in zip(ex, ex[1:]):
+        if e0 >= 0.5 > e1:
+            t = (e0 - 0.5) / (e0 - e1)
+            measured = math.exp(math.log(p0) + t * (math.log(p1) - math.log(p0)))
+            break
+    return cross, measured
+
+
+def regime_table(res):
+    rows = ["| G_b (J/m²) | ψ = E*G_b/(σ_b² a_max) | mesh (dofs) | a_max/R | pull-off F (N) | F / σ_b πa_max² | F / F_LEFM | F_LEFM / σ_b πa_max² | F / (1.5π G_b R_p) | F / Kendall(a_max) | d ln F / d ln G_b | Maugis λ | c/R at pull-off: FE, LEFM | tensile work / (G_b A_bond) | energy balance / (G_b A_bond) | extra plastic dissipation / (G_b A_bond) | wall (s) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    prev = None
+    for r in res:
+        if prev and prev["mesh"] != r["mesh"]:
+            prev = None  # the exponent between runs on one mesh only
+        ex = f"{math.log(r['F'] / prev['F']) / math.log(r['G'] / prev['G']):.3f}" if prev else ""
+        strength = r["sb"] * math.pi * r["a"] ** 2
+        rows.append(f"| {r['G']:g} | {r['psi']:.3g} | {r['mesh']} ({r['dofs']}) | {r['a'] / r['R']:.4f} | {r['F']:.4e} | "
+                    f"{r['strength']:.4f} | {r['F'] / r['lefm'][0]:.3f} | {r['lefm'][0] / strength:.4f} | {r['jkr']:.3f} | "
+                    f"{r['kendall_a']:.3f} | {ex} | {r['lam']:.2f} | {r['c'] / r['R']:.3f}, {r['lefm'][1] / r['R']:.3f} | "
+                    f"{r['W']:.4f} | {r['W_balance']:.4f} | {r['dD']:+.4f} | {r['wall']:.0f} |")
+        prev = r
+    return "\n".join(rows)
+
+
+REGIME_COLUMNS = ["mesh", "n_dofs", "sigma_b_Pa", "G_b_J_m2", "psi", "a_max_m", "F_max_N", "R_p_m", "pull_off_force_N",
+                  "F_over_sigma_b_pi_a2", "F_LEFM_N", "F_over_F_LEFM", "F_over_JKR_R_p", "F_over_Kendall_a_max",
+                  "maugis_lambda", "c_at_pull_off_m", "c_LEFM_m", "tensile_work_over_G_b_A_bond",
+                  "energy_balance_over_G_b_A_bond", "extra_plastic_dissipation_over_G_b_A_bond", "wall_time_s"]
+
+
+def regime_csv(res, path):
+    lines = [",".join(REGIME_COLUMNS)]
+    for r in res:
+        v = [r["mesh"], r["dofs"], r["sb"], r["G"], r["psi"], r["a"], r["Fmax"], r["Rp"], r["F"], r["strength"],
+             r["lefm"][0], r["F"] / r["lefm"][0], r["jkr"], r["kendall_a"], r["lam"], r["c"], r["lefm"][1], r["W"],
+             r["W_balance"], r["dD"], r["wall"]]
+        lines.append(",".join(x if isinstance(x, str) else f"{x:.10g}" for x in v))
+    write_text(path, "\n".join(lines) + "\n")
+
+
+def regime_png(out, res, fine, path):
+    """F / (sigma_b pi a_max^2) vs psi: the FE points, the strength asymptote
+    (1), the Griffith/LEFM asymptote on the unloaded granule and its Maugis-DMT
+    end (4/3 of it), Kendall's flat punch at a_max (for contrast)."""
+    if not res:
+        return
+    r0 = res[0]
+    unbonded = load(out, f"regime_unbonded_{r0['mesh']}")
+    strength = r0["sb"] * math.pi * r0["a"] ** 2
+    psis = [min(r["psi"] for r in res) / 3 * (max(r["psi"] for r in res) * 9 / min(r["psi"] for r in res)) ** (i / 80)
+            for i in range(81)]
+    G_of = lambda p: p * r0["sb"] ** 2 * r0["a"] / r0["E_star"]  # noqa: E731
+    lefm = [lefm_pull_off(unbonded, r0["E_star"], G_of(p), r0["a"])[0] / strength for p in psis]
+    kendall = [math.sqrt(8 * math.pi * r0["E_star"] * G_of(p) * r0["a"] ** 3) / strength for p in psis]
+    fig, ax = plt.subplots(figsize=(6.6, 4.4))
+    ax.loglog(psis, [1.0] * len(psis), "k-", lw=1.2, label="strength limit σ_b π a_max²")
+    ax.loglog(psis, lefm, "b-", lw=1.2, label="Griffith/LEFM on the unloaded granule F_LEFM (JKR-type)")
+    ax.loglog(psis, [4.0 / 3.0 * x for x in lefm], "b:", lw=1.0, label="4/3 F_LEFM (Maugis DMT end)")
+    ax.loglog(psis, kendall, "g--", lw=0.8, label="Kendall flat punch sqrt(8π E* G_b a_max³) (not applicable)")
+    ax.loglog([r["psi"] for r in res], [r["strength"] for r in res], "ro", label=f"FE, {r0['mesh']} ({r0['dofs']} dofs)")
+    if fine:
+        ax.loglog([r["psi"] for r in fine], [r["strength"] for r in fine], "ks", mfc="none", ms=9,
+                  label=f"FE, fine ({fine[0]['dofs']} dofs)")
+    cross, measured = regime_transition(out, res)
+    if not math.isnan(cross):
+        ax.axvline(cross, color="0.5", lw=0.6, ls="--")
+        ax.annotate(f"asymptotes cross ψ = {cross:.2g}", (cross, 0.05), fontsize=7, rotation=90, ha="right")
+    ax.set_ylim(min(min(lefm), min(r["strength"] for r in res)) / 1.5, 2.5)
+    ax.set_xlabel("ψ = E* G_b / (σ_b² a_max)")
+    ax.set_ylabel("pull-off F / (σ_b π a_max²)")
+    ax.set_title(f"bonded J2 pair, h_max/R = 0.1, σ_b = {r0['sb'] / 1e6:.0f} MPa, G_b swept", fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def regime_report(out):
+    """The regime sweep's table (markdown), regime.csv and regime.png in OUT
+    (PNG also beside this script) when its runs exist; '' otherwise."""
+    res, fine = regime_rows(out, "medium"), regime_rows(out, "fine")
+    if not res:
+        return ""
+    regime_csv(res + fine, os.path.join(out, "regime.csv"))
+    for path in (os.path.join(out, "regime.png"), os.path.join(os.path.dirname(os.path.abspath(__file__)), "regime.png")):
+        regime_png(out, res, fine, path)
+    cross, measured = regime_transition(out, res)
+    return (regime_table(res + fine) + f"\n\nasymptotes cross (F_LEFM = σ_b π a_max²) at ψ = {cross:.3g}; "
+            f"measured d ln F / d ln G_b = 1/2 at ψ = {measured:.3g}")
 
 
 def first_vtu_at(run_dir, h_over_R):
@@ -272,7 +426,8 @@ def main():
     res = energy_rows(out)
     energy_png(res, out)
     text = "\n\n".join(["## pull-off vs h_max (strength-controlled)", pulloff_table(out),
-                        "## bond regime sweep", energy_table(res),
+                        "## bond regime sweep (medium, run.sh regime)", regime_report(out),
+                        "## bond regime sweep (coarse + 2 pole levels, run.sh energy)", energy_table(res),
                         "## porous vs J2 plate test", plate_table(out), "## friction", friction_table(out),
                         "## radial slip at the plate, stick zone", slip_table(out),
                         "## F ~ d^2", scaling_table(out), "## mesh convergence (plate test, loading, μ 0.3)",

@@ -11,6 +11,7 @@
 #include "calibrate/cli/material_command.h"
 #include "calibrate/cli/plot_script.h"
 #include "calibrate/fem_runner.h"
+#include "calibrate/fracture_fit.h"
 #include "calibrate/law/bond_fit.h"
 #include "calibrate/law/granule_strength.h"
 #include "calibrate/law/law_fit.h"
@@ -64,19 +65,14 @@ void add_law_tables(config::Schema& s) {
             "FE separation energy per bonded area G_b (fem bond.separation_energy_J_m2; > 0 with a bond)",
             Range::at_least(0))
       .integer("tension_steps", 40, "fem bond.tension_steps of the bonded runs", Range::between(1, 100000))
+      .integer("fit_tension_steps", 20,
+               "fem bond.tension_steps of the inverse-FE pull-off runs of --pulloff (coarse mesh: 20 instead of 40 "
+               "moves their pull-off by <= 0.34 %, far below the tests' scatter, for 8-13 % less CPU per run; their "
+               "load steps stay runs.load_steps: 20 of them move it by up to 6 %, bench/calibrate/README.md)",
+               Range::between(1, 100000))
       .real("tangential_strength_Pa", -1.0, "Pa",
             "tangential bond strength tau_b: F_tb = tau_b pi a_max^2 (negative: equal to sigma_b)");
-  s.table("fracture", "The Weibull threshold of --fractures, in the DEM's criterion: the equivalent plate force "
-                      "F_eq = (2 pi R^2/3)(sigma_1 - sigma_3) of the Love-Weber stress of an FE plate run at each "
-                      "test's fracture approach")
-      .boolean("volume_scaling", true, "F_0 ~ D^(2-3/m): Weibull volume scaling of a strength ~ F/D^2 (Weibull 1951); "
-               "false: F_0 ~ D^2 (the same F/D^2 at every size)")
-      .real("reference_diameter_m", 0.0, "m", "D_ref of the scale (0: the FE granule diameter 2 pair.radius_m)",
-            Range::at_least(0))
-      .real("plate_friction", 0.3, "", "Coulomb friction at the plates of the fracture tests, used in the FE plate "
-            "run (`all`: tests.plate_friction unless set)", Range::at_least(0))
-      .integer("load_steps", 40, "load steps of the FE plate run to just past the deepest fracture approach",
-               Range::between(2, 100000));
+  add_fracture_table(s);  // shared with material (calibrate/fracture_fit.h)
   s.table("tolerance", "Largest acceptable residual per branch (stored in /fit/tolerance; `check` applies them)")
       .real("load", 0.02, "", "RMS(F_law - F_FE)/F_max on loading", Range::above(0))
       .real("unload", 0.03, "", "RMS(F_law - F_FE)/F_max on unloading", Range::above(0))
@@ -110,36 +106,6 @@ std::string fixed(double x, const char* f = "%.4f") {
   char b[32];
   std::snprintf(b, sizeof b, f, x);
   return b;
-}
-
-// A value of the case as TOML text (fem --set overrides, input stamps).
-std::string toml_value(const config::Case& c, const config::KeySpec& k, const std::string& dotted) {
-  std::string v;
-  switch (k.kind) {
-    case config::Kind::real: return format_real(c.real(dotted));
-    case config::Kind::integer: return std::to_string(c.integer(dotted));
-    case config::Kind::boolean: return c.boolean(dotted) ? "true" : "false";
-    case config::Kind::string: return "\"" + c.string(dotted) + "\"";
-    case config::Kind::real_list:
-      v = "[";
-      for (double x : c.real_list(dotted)) v += (v.size() > 1 ? "," : "") + format_real(x);
-      return v + "]";
-    case config::Kind::string_list:
-      v = "[";
-      for (const auto& x : c.string_list(dotted)) v += (v.size() > 1 ? ",\"" : "\"") + x + "\"";
-      return v + "]";
-  }
-  return v;
-}
-
-// The [material] keys given in material.toml, as fem --set overrides.
-std::vector<std::string> material_overrides(const config::Case& m) {
-  std::vector<std::string> o;
-  for (const config::KeySpec& k : m.schema().find_table("material")->keys) {
-    const std::string dotted = "material." + k.name;
-    if (m.was_set(dotted)) o.push_back(dotted + "=" + toml_value(m, k, dotted));
-  }
-  return o;
 }
 
 // The held-out runs' h_max/R: runs.holdout_h_max_over_R, or the geometric
@@ -198,25 +164,17 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
   std::string source_identity = io::sha256_of_file(material_file);
 
   std::vector<PullOffTest> pulloff;
-  std::filesystem::path pulloff_file, fractures_file;
+  std::filesystem::path pulloff_file;
   if (!c.string("inputs.pulloff").empty()) {
     pulloff_file = relative_to_case(c, c.string("inputs.pulloff"));
     pulloff = read_pull_off_tests(pulloff_file);
     source_identity += io::sha256_of_file(pulloff_file);
   }
-  std::vector<FractureTest> fractures;
-  if (!c.string("inputs.fractures").empty()) {
-    fractures_file = relative_to_case(c, c.string("inputs.fractures"));
-    fractures = read_fracture_tests(fractures_file);
-    source_identity += io::sha256_of_file(fractures_file);
-  }
-  // The FE plate run of the fracture tests: one, to 2 % past the deepest
-  // fracture approach h/R (self-similar: it serves every diameter).
-  double fracture_run_h_over_R = 0;
-  for (const auto& t : fractures) fracture_run_h_over_R = std::max(fracture_run_h_over_R, 1.02 * t.approach / (t.diameter / 2));
-  if (fracture_run_h_over_R >= 0.6)
-    throw io::InputError(fractures_file.string() + ": column 'fracture_approach_m': h/R = " +
-                         fixed(fracture_run_h_over_R / 1.02, "%.3g") + " is beyond what fem runs (h/R < 0.6)");
+  // The fracture tests, checked (columns, numbers, the approach the FE plate run reaches) before any FE run.
+  const FractureInputs fracture_inputs = read_fracture_inputs(c);
+  const std::vector<FractureTest>& fractures = fracture_inputs.tests;
+  const std::filesystem::path& fractures_file = fracture_inputs.file;
+  if (!fractures.empty()) source_identity += io::sha256_of_file(fractures_file);
   const double R = c.real("pair.radius_m");
   const int ppd = static_cast<int>(c.integer("tables.points_per_decade"));
   const double x_lo = c.real("runs.h_max_over_R_min"), x_hi = c.real("runs.h_max_over_R_max");
@@ -269,7 +227,10 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
     std::printf("law: bond: inverse FE of %zu pull-off tests (bonded pair runs), start sigma_b = %.4g Pa, G_b = %.4g J/m^2\n",
                 pulloff.size(), bond_options.start.strength_Pa, bond_options.start.energy_J_per_m2);
     std::fflush(stdout);
-    bond_fit = identify_fe_bond(pulloff, fem_pull_off_model(runner, pulloff, pair_base, tension_steps), bond_options);
+    // The pull-off runs with fewer tension steps than the law grid's (bond.fit_tension_steps).
+    bond_fit = identify_fe_bond(
+        pulloff, fem_pull_off_model(runner, pulloff, pair_base, static_cast<int>(c.integer("bond.fit_tension_steps"))),
+        bond_options);
     fe_bond = {bond_fit.strength_Pa, bond_fit.energy_J_per_m2};
     std::printf("law: bond: sigma_b = %.4g +- %.2g Pa, G_b = %.4g J/m^2 (%s); pull-off tests vs FE: RMS %.3g relative\n",
                 bond_fit.strength_Pa, bond_fit.strength_se, bond_fit.energy_J_per_m2, bond_fit.energy_note.c_str(),
@@ -293,14 +254,6 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
   std::vector<std::vector<std::string>> jobs;
   for (double x : grid) jobs.push_back(pair_job(x));
   for (double x : holdout) jobs.push_back(pair_job(x));
-  if (!fractures.empty()) {  // the plate run of the fracture criterion, last in the batch
-    std::vector<std::string> job = material_sets;
-    job.insert(job.end(), {"contact.kind=plate", "contact.friction=" + format_real(c.real("fracture.plate_friction")),
-                           "geometry.radius_m=" + format_real(R),
-                           "loading.h_max_over_R=" + format_real(fracture_run_h_over_R), "loading.unload=false",
-                           "loading.load_steps=" + std::to_string(c.integer("fracture.load_steps"))});
-    jobs.push_back(job);
-  }
   std::printf("law: material E = %.4g Pa, nu = %.3g, sigma_y0 = %.4g Pa from %s; %zu FE pair runs%s, h_max/R = %.4g .. %.4g, "
               "%zu held out\n",
               E, nu, sigma_y, material_file.c_str(), grid.size(), bonded ? " (bonded)" : "", grid.front(), grid.back(),
@@ -396,41 +349,23 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
   }
 
   if (!fractures.empty()) {
-    // The DEM's criterion value at each measured fracture, from the FE plate
-    // run's Love–Weber stress at the fracture approach (granule_stress.csv).
-    const PlateStressHistory fe = read_plate_stress_history(dirs.back() / "granule_stress.csv", R);
-    io::CsvWriter csv(out.path_of("fracture_criterion.csv"),
-                      {"test_id", "granule_diameter_m", "fracture_approach_m", "fracture_force_N", "fe_force_N",
-                       "equivalent_force_N", "sigma1_max_Pa", "sigma1_r_m", "sigma1_z_m", "love_weber_mean_Pa"});
-    std::vector<double> F_eq, D;
-    for (const auto& t : fractures) {
-      const FractureState f = fracture_state(t, fe);
-      F_eq.push_back(f.equivalent_force), D.push_back(t.diameter);
-      csv.row({t.id, t.diameter, t.approach, t.force, f.fe_force, f.equivalent_force, f.sigma1_max, f.sigma1_r,
-               f.sigma1_z, f.love_weber_mean});
-      std::printf("law: fracture %s: D = %.4g m, h/D = %.4f, F = %.4g N (FE %.4g N), F_eq,FE = %.4g N = %.4f F, "
-                  "sigma1_max = %.4g Pa at r = %.3g m, z = %.3g m, sigma1_max/|sigma_mean,LW| = %.3g\n",
-                  t.id.c_str(), t.diameter, t.approach / t.diameter, t.force, f.fe_force, f.equivalent_force,
-                  f.equivalent_force / t.force, f.sigma1_max, f.sigma1_r, f.sigma1_z,
-                  f.sigma1_max / std::abs(f.love_weber_mean));
-    }
-    csv.commit();
-    const double D_ref = c.real("fracture.reference_diameter_m") > 0 ? c.real("fracture.reference_diameter_m") : 2 * R;
-    const WeibullForceFit wf = fit_weibull_forces(F_eq, D, D_ref, c.boolean("fracture.volume_scaling"));
-    const WeibullFit& w = wf.fit;
+    // The DEM's criterion value at each measured fracture and its Weibull law
+    // (calibrate/fracture_fit.h, the same as `material --fractures`): FE plate
+    // runs at the material of material.toml, one per granule diameter; after
+    // `material --fractures` on the same FE cache (as in `all`) they are its runs, none is started again.
+    const FractureThreshold ft = fit_fracture_threshold(
+        fractures, runner, fracture_fit_settings(c, fractures, material_sets), "law");
+    write_fracture_criterion(out, ft);
+    const WeibullFit& w = ft.weibull.fit;
     file.fracture.criterion = dem::fracture_criterion_name;
     file.fracture.weibull_modulus = w.modulus;
     file.fracture.scale = w.scale;
     file.fracture.scale_units = "N";
-    file.fracture.reference_diameter_m = D_ref;
-    file.fracture.size_exponent = wf.size_exponent();
+    file.fracture.reference_diameter_m = ft.reference_diameter;
+    file.fracture.size_exponent = ft.weibull.size_exponent();
     pairs.emplace_back(p.names.size(), p.names.size() + 1, w.covariance);
     add_parameter(p, "weibull_modulus", "1", w.modulus, w.modulus_se);
     add_parameter(p, "weibull_scale_N", "N", w.scale, w.scale_se);
-    std::printf("law: fracture (%s, F_eq = (2 pi R^2/3)(sigma_1 - sigma_3) of the FE Love-Weber stress): Weibull "
-                "m = %.3g +- %.2g, F_0 = %.4g +- %.2g N at D_ref = %.4g m, size exponent k = %.3g, %d tests%s\n",
-                dem::fracture_criterion_name, w.modulus, w.modulus_se, w.scale, w.scale_se, D_ref, wf.size_exponent(),
-                w.samples, w.samples < 10 ? " (few tests: m is biased high and uncertain)" : "");
   }
   fill_covariance(p, pairs);
 
@@ -554,7 +489,8 @@ int run_all(const config::Case& given, const io::OutputDir& out, const std::stri
   if (!fractures_file.empty()) read_fracture_tests(fractures_file);
 
   const io::OutputDir material_dir(out.path_of("material"));
-  const std::string material_stamp = stamp_of({tests_file}, c, {"tests", "fit", "fem"});
+  // The material step also evaluates the fracture tests (material --fractures): their file and [fracture] count.
+  const std::string material_stamp = stamp_of({tests_file, fractures_file}, c, {"tests", "fit", "fracture", "fem"});
   if (up_to_date(material_dir, "material.toml", material_stamp)) {
     std::printf("all: step 1/2 material: up to date (%s), skipped\n", material_dir.path_of("material.toml").c_str());
   } else {

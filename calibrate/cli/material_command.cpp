@@ -7,12 +7,14 @@
 #include "calibrate/cli/fem_options.h"
 #include "calibrate/cli/plot_script.h"
 #include "calibrate/fem_runner.h"
+#include "calibrate/fracture_fit.h"
 #include "calibrate/material/material_fit.h"
 #include "common/cli.h"
 #include "common/csv.h"
 #include "common/errors.h"
 #include "common/json.h"
 #include "common/sha256.h"
+#include "fem/case.h"
 
 namespace greenbody::calibrate {
 
@@ -54,6 +56,10 @@ void add_material_tables(config::Schema& s) {
             "converged when an accepted step lowers the cost by less than this fraction (1e-4 of a cost near "
             "samples/2 is far below one sigma of the fit)",
             Range::above(0))
+      .real("step_tolerance", 0.1, "",
+            "converged when the Gauss-Newton step still to go from an accepted point is shorter than this many "
+            "standard errors (sqrt(delta^T C^-1 delta)): the next step would not move the result (0: off)",
+            Range::at_least(0))
       .boolean("start_grid", true,
                "start Levenberg-Marquardt from the best of the closed-form guess and a 3 x 3 (sigma_y0, H) grid "
                "of FE runs around it (9 more runs)");
@@ -62,8 +68,42 @@ void add_material_tables(config::Schema& s) {
 config::Schema material_schema() {
   config::Schema s("greenbody-calibrate material");
   add_material_tables(s);
+  // law and all have these too ([inputs] with more files): one key, one meaning in all three.
+  s.table("inputs", "Optional tests evaluated with the identified material")
+      .string("fractures", "",
+              "optional CSV test_id,granule_diameter_m,fracture_force_N,fracture_approach_m: the Weibull fracture "
+              "threshold (fracture.toml, weibull.png); also --fractures");
+  add_fracture_table(s);
   add_fem_table(s);
   return s;
+}
+
+std::string toml_value(const config::Case& c, const config::KeySpec& k, const std::string& dotted) {
+  std::string v;
+  switch (k.kind) {
+    case config::Kind::real: return format_real(c.real(dotted));
+    case config::Kind::integer: return std::to_string(c.integer(dotted));
+    case config::Kind::boolean: return c.boolean(dotted) ? "true" : "false";
+    case config::Kind::string: return "\"" + c.string(dotted) + "\"";
+    case config::Kind::real_list:
+      v = "[";
+      for (double x : c.real_list(dotted)) v += (v.size() > 1 ? "," : "") + format_real(x);
+      return v + "]";
+    case config::Kind::string_list:
+      v = "[";
+      for (const auto& x : c.string_list(dotted)) v += (v.size() > 1 ? ",\"" : "\"") + x + "\"";
+      return v + "]";
+  }
+  return v;
+}
+
+std::vector<std::string> material_overrides(const config::Case& m) {
+  std::vector<std::string> o;
+  for (const config::KeySpec& k : m.schema().find_table("material")->keys) {
+    const std::string dotted = "material." + k.name;
+    if (m.was_set(dotted)) o.push_back(dotted + "=" + toml_value(m, k, dotted));
+  }
+  return o;
 }
 
 namespace {
@@ -158,6 +198,8 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
     throw io::InputError("key 'tests.plate_tests' is empty: give the plate tests with --tests FILE.csv or in the case");
   const auto tests_file = relative_to_case(c, tests_key);
   const auto tests = read_plate_tests(tests_file);
+  // The fracture tests are checked now, before any FE run or output (bad input leaves --out empty).
+  const FractureInputs fractures = read_fracture_inputs(c);
   const std::string model_choice = c.string("fit.model");  // j2 | deshpande_fleck | compare (schema-checked)
   if (model_choice != "j2" && !c.boolean("fit.fit_yield_surface_alpha") && !(c.real("fit.yield_surface_alpha") > 0))
     throw io::InputError(case_key_message(c, "fit.yield_surface_alpha",
@@ -181,6 +223,7 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
   options.log_step = c.real("fit.log_step");
   options.parameter_tolerance = c.real("fit.parameter_tolerance");
   options.cost_tolerance = c.real("fit.cost_tolerance");
+  options.step_tolerance = c.real("fit.step_tolerance");
   options.start_grid = c.boolean("fit.start_grid");
 
   out.write_effective_case(c, command);
@@ -240,6 +283,29 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
                               "), " + io::utc_timestamp(),
                           comparison_note));
   run_plot_script(self, "plot_material_fit.py", out.dir());  // material_fit.png; warns and goes on without matplotlib
+
+  // The fracture threshold at the fitted material: FE plate runs with the
+  // [material] of the material.toml just written, through the overrides `law`
+  // makes of it (material_overrides), on a runner without the fit's base
+  // friction override — so these runs have the keys `law --fractures` asks the
+  // FE cache for, and `all` runs them once.
+  if (!fractures.tests.empty()) {
+    const config::Case fitted = config::load(fem::case_schema(), out.path_of("material.toml"));
+    FemRunnerOptions fracture_options = fem_runner_options(c, out.path_of("fe_runs"), self);
+    fracture_options.progress = true;
+    FemRunner fracture_runner(fracture_options);
+    const FractureThreshold ft = fit_fracture_threshold(
+        fractures.tests, fracture_runner, fracture_fit_settings(c, fractures.tests, material_overrides(fitted)),
+        "material");
+    write_fracture_criterion(out, ft);
+    out.write("fracture.toml",
+              fracture_toml(ft, "fracture tests " + fractures.file.filename().string() + " (sha256 " +
+                                    io::sha256_of_file(fractures.file).substr(0, 12) + "), material.toml (sha256 " +
+                                    io::sha256_of_file(out.path_of("material.toml")).substr(0, 12) + "), " +
+                                    std::to_string(ft.fe_runs) + " FE plate runs (" + model.name() + ", " +
+                                    c.string("fem.refinement") + "), " + io::utc_timestamp()));
+    run_plot_script(self, "plot_weibull.py", out.dir());  // weibull.png: probability plot, data vs fit
+  }
 
   // model_runs counts plate tests simulated; tests of one size class share a
   // process (FemPlateModel), and cached runs start none.

@@ -102,26 +102,81 @@ class PullOffResiduals : public ceres::CostFunction {
   std::vector<int> columns_;
 };
 
-class BondProgress : public ceres::IterationCallback {
+// Progress line per iteration, and the stop: at an accepted point (Ceres has
+// just evaluated its Jacobian, so the batch holds it) the Gauss-Newton step
+// still to go, in standard errors of the free parameters (residual variance
+// from the fit: 2 cost/(n - free)), below step_tolerance ends the fit. The
+// step is sqrt(g^T (J^T J)^-1 g / s^2), the Newton decrement (Nocedal &
+// Wright 2006, sec. 10.3); Ceres' parameter_tolerance alone took one more
+// candidate batch (4 bonded runs) to confirm a sigma_b that moved 0.9 % at an
+// SE of 7 % (bench/calibrate/README.md).
+class BondIterations : public ceres::IterationCallback {
  public:
-  BondProgress(const double* x, const PullOffBatch& batch) : x_(x), batch_(batch) {}
+  BondIterations(const double* x, const PullOffBatch& batch, const std::vector<PullOffTest>& tests,
+                 const std::vector<int>& free, const FeBondFitOptions& o)
+      : x_(x), batch_(batch), tests_(tests), free_(free), o_(o) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    std::printf("bond fit %3d  cost %11.5e  sigma_b %10.4e Pa  G_b %10.4e J/m^2  FE runs %4d  %7.1f s\n", s.iteration,
-                s.cost, std::exp(x_[0]), std::exp(x_[1]), batch_.evaluations(), t);
-    std::fflush(stdout);
-    return ceres::SOLVER_CONTINUE;
+    const bool at_point = s.iteration == 0 || s.step_is_successful;
+    const double step = at_point ? step_to_go() : inf;
+    if (o_.verbose) {
+      char to_go[64] = "";
+      if (std::isfinite(step)) std::snprintf(to_go, sizeof to_go, "  step to go %.3g SE", step);
+      std::printf("bond fit %3d  cost %11.5e  sigma_b %10.4e Pa  G_b %10.4e J/m^2  FE runs %4d  %7.1f s%s%s\n",
+                  s.iteration, s.cost, std::exp(x_[0]), std::exp(x_[1]), batch_.evaluations(), t, to_go,
+                  at_point ? "" : "  (step rejected)");
+      std::fflush(stdout);
+    }
+    if (!(step < o_.step_tolerance)) return ceres::SOLVER_CONTINUE;
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "converged: the Gauss-Newton step still to go is %.3g < step_tolerance %.3g standard errors "
+                  "(iteration %d)", step, o_.step_tolerance, s.iteration);
+    reason_ = why;
+    if (o_.verbose) std::printf("bond fit: %s\n", reason_.c_str());
+    return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
+  const std::string& reason() const { return reason_; }
 
  private:
+  double step_to_go() const {
+    const std::size_t nf = free_.size(), n = tests_.size();
+    if (n <= nf) return inf;
+    double JtJ[2][2] = {{0, 0}, {0, 0}}, g[2] = {0, 0}, ss = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = batch_.at_point()[k] / tests_[k].force - 1;
+      ss += r * r;
+      for (std::size_t a = 0; a < nf; ++a) {
+        const double Ja = batch_.derivative(k, free_[a]) / tests_[k].force;
+        g[a] += Ja * r;
+        for (std::size_t b = 0; b < nf; ++b) JtJ[a][b] += Ja * batch_.derivative(k, free_[b]) / tests_[k].force;
+      }
+    }
+    const double s2 = ss / static_cast<double>(n - nf);
+    double gAg = 0;  // g^T (J^T J)^-1 g, 1 x 1 or 2 x 2
+    if (nf == 1) {
+      if (!(JtJ[0][0] > 0)) return inf;
+      gAg = g[0] * g[0] / JtJ[0][0];
+    } else {
+      const double det = JtJ[0][0] * JtJ[1][1] - JtJ[0][1] * JtJ[1][0];
+      if (!(det > 0)) return inf;
+      gAg = (JtJ[1][1] * g[0] * g[0] - 2 * JtJ[0][1] * g[0] * g[1] + JtJ[0][0] * g[1] * g[1]) / det;
+    }
+    return s2 > 0 ? std::sqrt(std::max(gAg, 0.0) / s2) : inf;
+  }
+
   const double* x_;
   const PullOffBatch& batch_;
+  const std::vector<PullOffTest>& tests_;
+  const std::vector<int>& free_;
+  const FeBondFitOptions& o_;
+  std::string reason_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 // Least squares in x, the columns `free` free (the others held by a subset manifold).
 ceres::Solver::Summary solve(const std::vector<PullOffTest>& tests, PullOffBatch& batch, double* x,
-                             const std::vector<int>& free, const FeBondFitOptions& o) {
+                             const std::vector<int>& free, const FeBondFitOptions& o, std::string& termination) {
   ceres::Problem problem;
   problem.AddResidualBlock(new PullOffResiduals(tests, batch, free), nullptr, x);
   if (free.size() == 1) problem.SetManifold(x, new ceres::SubsetManifold(2, {1 - free[0]}));
@@ -141,10 +196,11 @@ ceres::Solver::Summary solve(const std::vector<PullOffTest>& tests, PullOffBatch
   // projected line search that evaluates a whole Jacobian batch of FE runs on
   // every step (see material_fit.cpp): off.
   options.max_num_line_search_step_size_iterations = 0;
-  BondProgress progress(x, batch);
-  if (o.verbose) options.callbacks.push_back(&progress);
+  BondIterations iterations(x, batch, tests, free, o);
+  options.callbacks.push_back(&iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  termination = iterations.reason().empty() ? summary.message : iterations.reason();
   return summary;
 }
 
@@ -171,12 +227,13 @@ FeBondFit identify_fe_bond(const std::vector<PullOffTest>& tests, const PullOffM
   FeBondFit fit;
   PullOffBatch batch(model, o.relative_step);
   double x[2] = {std::log(o.start.strength_Pa), std::log(o.start.energy_J_per_m2)};
-  const auto summary = solve(tests, batch, x, {0}, o);
+  std::string termination;
+  const auto summary = solve(tests, batch, x, {0}, o, termination);
   if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable())
     throw io::InputError("bond fit: the bonded FE pair runs gave no pull-off force at sigma_b = " +
                          std::to_string(o.start.strength_Pa) + " Pa (" + summary.message + ")");
   fit.iterations = static_cast<int>(summary.iterations.size());
-  fit.termination = summary.message;
+  fit.termination = termination;
   const double n = static_cast<double>(tests.size());
 
   // Is G_b resolved? The joint covariance at the sigma_b solution, scaled by
@@ -189,9 +246,9 @@ FeBondFit identify_fe_bond(const std::vector<PullOffTest>& tests, const PullOffM
   fit.correlation = rank_ok && C[0] > 0 && C[3] > 0 ? C[1] / std::sqrt(C[0] * C[3]) : 0.0;
   ceres::Solver::Summary final_summary = summary;
   if (rank_ok && fit.energy_relative_se_joint < o.resolve_energy_below) {
-    final_summary = solve(tests, batch, x, {0, 1}, o);
+    final_summary = solve(tests, batch, x, {0, 1}, o, termination);
     fit.iterations += static_cast<int>(final_summary.iterations.size());
-    fit.termination = final_summary.message;
+    fit.termination = termination;
     fit.energy_fitted = true;
     if (!joint_covariance(tests, batch, x, C)) C[0] = C[3] = inf;  // (should not happen: it was resolved)
     const double s2 = 2 * final_summary.final_cost / dof2;

@@ -44,6 +44,10 @@ struct FeBondFitOptions {
   double relative_step = 0.03;   // forward difference in ln(parameter)
   double resolve_energy_below = 0.25;  // G_b is fitted when its relative SE (sigma_b fitted with it) is below this
   int max_iterations = 12;
+  // Converged when the Gauss-Newton step still to go from an accepted point is
+  // below this many standard errors of the free parameters (0: Ceres' own
+  // tolerances only).
+  double step_tolerance = 0.1;
   bool verbose = true;           // a line per iteration
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Core>
@@ -21,11 +22,25 @@ using io::ColumnSpec;
 std::vector<FractureTest> read_fracture_tests(const std::filesystem::path& file) {
   const auto t = io::read_csv(file, {ColumnSpec::text("test_id"), ColumnSpec::real("granule_diameter_m", Range::above(0)),
                                      ColumnSpec::real("fracture_force_N", Range::above(0)),
-                                     ColumnSpec::real("fracture_approach_m", Range::at_least(0))});
+                                     ColumnSpec::real("fracture_approach_m", Range::above(0))});
   std::vector<FractureTest> tests;
-  for (std::size_t i = 0; i < t.rows(); ++i)
+  for (std::size_t i = 0; i < t.rows(); ++i) {
     tests.push_back({t.text("test_id")[i], t.real("granule_diameter_m")[i], t.real("fracture_force_N")[i],
                      t.real("fracture_approach_m")[i]});
+    const double h_over_R = tests.back().approach / (tests.back().diameter / 2);
+    if (!(fracture_run_margin * h_over_R < fem_max_h_over_R)) {
+      char b[512];
+      std::snprintf(b, sizeof b,
+                    ": column 'fracture_approach_m': %.4g m is h/R = %.4g of the %.4g m granule, beyond what the FE "
+                    "plate run can reach (it goes %.0f %% past the fracture and fem runs h/R < %.2g, so the approach "
+                    "must stay below %.4g m = %.4g D). Fix: give the approach in m (the reduction of the plate gap "
+                    "at fracture) and check the diameter column",
+                    tests.back().approach, h_over_R, tests.back().diameter, 100 * (fracture_run_margin - 1),
+                    fem_max_h_over_R, fem_max_h_over_R / fracture_run_margin * tests.back().diameter / 2,
+                    fem_max_h_over_R / fracture_run_margin / 2);
+      throw io::InputError(t.where(i) + b);
+    }
+  }
   if (tests.size() < 2)
     throw io::InputError(file.string() + ": " + std::to_string(tests.size()) +
                          " fracture tests; a Weibull fit needs at least 2 (better 10 or more)");

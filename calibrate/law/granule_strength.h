@@ -15,6 +15,14 @@ struct FractureTest {
   std::string id;
   double diameter = 0, force = 0, approach = 0;
 };
+// The FE plate run of a fracture test goes this factor past its deepest
+// fracture approach h/R, and fem runs h/R < fem_max_h_over_R: so the reader
+// refuses a test with fracture_run_margin h/R >= fem_max_h_over_R, naming its line.
+constexpr double fracture_run_margin = 1.02;
+constexpr double fem_max_h_over_R = 0.6;
+// Throws io::InputError (file:line, column, problem, fix) on a missing column,
+// text or NaN in a number, a diameter or force <= 0, an approach <= 0 or beyond
+// what the FE plate run reaches, fewer than 2 tests.
 std::vector<FractureTest> read_fracture_tests(const std::filesystem::path& file);
 
 // The criterion is the DEM's (dem/stages/fracture.h, dem::fracture_criterion_name):

@@ -26,26 +26,51 @@ struct Samples {
   std::vector<double> ln_x, ln_y;
 };
 
-Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale) {
+// min_log_slope > 0: a sample is kept only when the column grew by at least
+// (x / x_kept)^min_log_slope since the last kept one (lagging_radius_slope).
+Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale,
+                        double min_log_slope = 0) {
   Samples s;
   double x_previous = 0;
   for (std::size_t i = 0; i < run.h_m.size(); ++i) {
     if (run.phase[i] != static_cast<int>(io::FePhase::load)) continue;
     const double x = run.h_m[i] / run.radius_m;
     if (!(x > x_previous) || !(values[i] > 0)) continue;  // h = 0, repeated steps, no contact yet
-    s.ln_x.push_back(std::log(x));
-    s.ln_y.push_back(std::log(values[i] / scale));
+    const double ln_x = std::log(x), ln_y = std::log(values[i] / scale);
+    if (!s.ln_x.empty() && ln_y - s.ln_y.back() < min_log_slope * (ln_x - s.ln_x.back())) continue;  // lagging
+    s.ln_x.push_back(ln_x);
+    s.ln_y.push_back(ln_y);
     x_previous = x;
   }
   return s;
 }
 
+// The FE contact radius (fem: the outermost zero of the gap along the surface)
+// moves in steps of one surface quadrature point: the penalty acts at those
+// points only, so the edge stays at the last penetrating one until the next
+// penetrates (coarse mesh: plateaus of 0.03-0.06 R over several load steps,
+// then a jump). A sample right after a jump has the edge at the point just
+// reached, about where the continuum edge is; the samples of a plateau lag
+// behind it. Physically a grows as h^{1/2} (Hertz and Storakers' fully plastic
+// contact; Johnson 1985 eq. 4.23, Storakers et al. 1997), h^{3/4} in between
+// where the elastic pressure is capped, so a sample that grew by less than
+// h^{1/4} (half of the smallest physical exponent) since the last kept one is
+// lagging and is left out: the law's a_L(h) runs through the steps' leading
+// corners. On a smooth a(h) (the stand-in solver) every sample is kept. Why it
+// matters: the law's pull-off is sigma_eff pi a_L(h_max)^2, and on the nodes
+// between runs a plateau's a_L put the held-out pull-off 12 % off the FE's
+// (coarse mesh, h_max/R 0.17 between 0.1 and 0.3; 0.24 % without the lagging
+// samples: calibrate/README.md).
+constexpr double lagging_radius_slope = 0.25;
+
 // Log-log linear between samples; below the first, the small-h power law
-// (`low_power`: Hertz); above the last, the last segment's power law.
-double interpolate(const Samples& s, double x, double low_power) {
+// (`low_power`: Hertz); above the last, `high_power` (NaN: the last segment's).
+double interpolate(const Samples& s, double x, double low_power,
+                   double high_power = std::numeric_limits<double>::quiet_NaN()) {
   const double lx = std::log(x);
   const std::size_t n = s.ln_x.size();
   if (lx <= s.ln_x.front()) return std::exp(s.ln_y.front() + low_power * (lx - s.ln_x.front()));
+  if (lx >= s.ln_x.back() && !std::isnan(high_power)) return std::exp(s.ln_y.back() + high_power * (lx - s.ln_x.back()));
   std::size_t k = std::upper_bound(s.ln_x.begin(), s.ln_x.end(), lx) - s.ln_x.begin();
   if (k >= n) k = n - 1;  // extrapolate along the last segment
   const double t = (lx - s.ln_x[k - 1]) / (s.ln_x[k] - s.ln_x[k - 1]);
@@ -61,7 +86,7 @@ double fe_loading(const std::vector<io::FeRun>& runs, double x, Column column, d
     const io::FeRun& run = runs[j];
     if (run.h_max_over_R * (1 + 1e-12) < x && j + 1 < runs.size()) continue;
     const Samples s = column == Column::force ? loading_samples(run, run.F_N, force_scale * run.radius_m * run.radius_m)
-                                              : loading_samples(run, run.a_m, run.radius_m);
+                                              : loading_samples(run, run.a_m, run.radius_m, lagging_radius_slope);
     if (s.ln_x.size() < 2) {
       if (j + 1 < runs.size()) continue;  // too few samples with contact: a deeper run has more
       throw io::InputError("FE run at h_max/R = " + format(run.h_max_over_R) + " has fewer than 2 loading samples with " +
@@ -69,7 +94,12 @@ double fe_loading(const std::vector<io::FeRun>& runs, double x, Column column, d
                            ": refine the load steps (fem loading.load_steps) or the mesh");
     }
     // Hertz at small h: F ~ h^{3/2}, a ~ h^{1/2} (Johnson 1985, eqs. 4.22-4.23).
-    return interpolate(s, x, column == Column::force ? 1.5 : 0.5);
+    if (column == Column::force) return interpolate(s, x, 1.5);
+    // The radius: from the run whose kept samples reach x (its last ones may
+    // lag, loading_samples); beyond the deepest, a ~ h^{1/2} (Hertz and
+    // Storakers alike; the last kept segment may be a jump of the edge).
+    if (s.ln_x.back() < std::log(x) - 1e-12 && j + 1 < runs.size()) continue;
+    return interpolate(s, x, 0.5, 0.5);
   }
   throw io::InputError("contact-law fit: no FE runs");
 }
@@ -285,8 +315,8 @@ io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::ve
   for (double x : t.h_over_R) {
     double F = fe_loading(runs, x, Column::force, o.reference_stress_Pa);
     double a = fe_loading(runs, x, Column::radius, 1.0);
-    // The DEM needs F_L strictly increasing and a_L non-decreasing; FE contact
-    // radii move in steps of one surface node, so hold them where they dip.
+    // The DEM needs F_L strictly increasing and a_L non-decreasing (the lagging
+    // FE radii are left out, loading_samples; hold a_L where it would still dip).
     if (!t.loading_force.empty()) {
       F = std::max(F, t.loading_force.back() * (1 + 1e-12));
       a = std::max(a, t.loading_contact_radius.back());

@@ -8,7 +8,8 @@
 //    interpolated log-log at each table node from the shallowest run that
 //    reaches it (the finest load steps there), Hertz (F ~ h^1.5, a ~ h^0.5)
 //    below the first load step, the last segment's power law beyond the
-//    deepest run;
+//    deepest run; a_L without the FE radii that lag behind the contact edge
+//    (it moves from one surface quadrature point to the next: law_fit.cpp);
 //  * per run, the elastic unloading F = F_max xi^n, xi = (h - h_r)/(h_max - h_r):
 //    h_r and n by Ceres least squares on the FE unloading curve, standard
 //    errors from ceres::Covariance; the radius exponent a = a_max xi^m by linear

@@ -1,5 +1,6 @@
 #include "calibrate/material/material_fit.h"
 
+#include <Eigen/Dense>
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -70,6 +71,16 @@ class BatchEvaluator : public ceres::EvaluationCallback {
     std::vector<PlateRun> batch;
     for (const auto& p : points)
       for (const auto& t : tests_) batch.push_back({material_of(p.data(), base_), t.diameter, t.h_max()});
+    // Ceres asks for residuals only at a trust-region candidate: one point
+    // (the FE model shares one run among tests at equal h_max/R).
+    if (options_.verbose) {
+      std::printf("fit: %s: %zu point%s x %zu tests\n",
+                  jacobians ? "residuals + central-difference Jacobian"
+                  : at_solution_ ? "residuals at the solution"
+                                 : "candidate, residuals only",
+                  points.size(), points.size() == 1 ? "" : "s", tests_.size());
+      std::fflush(stdout);
+    }
     const auto curves = model_.run(batch);
     runs_ += static_cast<int>(batch.size());
     predictions_.assign(points.size(), {});
@@ -82,6 +93,47 @@ class BatchEvaluator : public ceres::EvaluationCallback {
   // predictions at the point (p = 0), or at x +- step e_free[j] (p = 1 + 2j, 2 + 2j).
   const std::vector<double>& prediction(std::size_t p, std::size_t test) const { return predictions_[p][test]; }
   int runs() const { return runs_; }
+  // The per-test residuals at the solution (after Ceres): the model at x, once more.
+  void evaluate_at_solution() {
+    at_solution_ = true;
+    PrepareForEvaluation(false, true);
+  }
+
+  // Length of the Gauss-Newton step from the current point in standard
+  // errors, sqrt(delta^T C^-1 delta), C = s (J^T W J)^-1 the covariance
+  // fit_material reports (s = max(1, reduced chi^2)), from the residuals and
+  // the central-difference Jacobian of the last batch; W: the Huber loss's
+  // IRLS weights min(1, c/|r|). Equals sqrt(2 dCost / s), dCost the cost
+  // decrease the linearised model predicts (the Newton decrement; Nocedal &
+  // Wright 2006, sec. 10.3). +inf without a Jacobian at this point.
+  double gauss_newton_step_in_standard_errors(double huber_scale) const {
+    if (!have_jacobians_ || predictions_.empty()) return std::numeric_limits<double>::infinity();
+    const auto nf = static_cast<Eigen::Index>(free_.size());
+    Eigen::MatrixXd JtWJ = Eigen::MatrixXd::Zero(nf, nf);
+    Eigen::VectorXd JtWr = Eigen::VectorXd::Zero(nf), J(nf);
+    double chi2 = 0;
+    std::size_t samples = 0;
+    for (std::size_t t = 0; t < tests_.size(); ++t) {
+      const PlateTest& test = tests_[t];
+      for (std::size_t i = 0; i < test.force.size(); ++i, ++samples) {
+        const double r = (predictions_[0][t][i] - test.force[i]) / test.noise[i];
+        const double a = std::abs(r);
+        const double w = a <= huber_scale ? 1.0 : huber_scale / a;
+        chi2 += a <= huber_scale ? r * r : 2 * huber_scale * a - huber_scale * huber_scale;
+        for (Eigen::Index j = 0; j < nf; ++j)
+          J(j) = (predictions_[1 + 2 * j][t][i] - predictions_[2 + 2 * j][t][i]) / (2 * options_.log_step * test.noise[i]);
+        JtWJ += w * J * J.transpose();
+        JtWr += w * r * J;
+      }
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(JtWJ);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::numeric_limits<double>::infinity();
+    const double two_decrease = JtWr.dot(ldlt.solve(JtWr));
+    const double dof = static_cast<double>(samples) - static_cast<double>(nf);
+    const double s = std::max(1.0, dof > 0 ? chi2 / dof : 1.0);
+    return std::isfinite(two_decrease) ? std::sqrt(std::max(two_decrease, 0.0) / s)
+                                       : std::numeric_limits<double>::infinity();
+  }
 
  private:
   const std::vector<PlateTest>& tests_;
@@ -93,6 +145,7 @@ class BatchEvaluator : public ceres::EvaluationCallback {
   const std::vector<int>& free_;
   std::vector<std::vector<std::vector<double>>> predictions_;
   bool have_jacobians_ = false;
+  bool at_solution_ = false;
   int runs_ = 0;
 };
 
@@ -139,7 +192,12 @@ class TestResiduals : public ceres::CostFunction {
 // non-smooth on that scale: the fit then takes and rejects steps that change
 // nothing). Here: every parameter's relative change (a step in ln p) below
 // parameter_tolerance, or the relative cost decrease below cost_tolerance, on
-// an accepted step, stops the solver.
+// an accepted step, stops the solver; so does a Gauss-Newton step still to go
+// (from the Jacobian Ceres has just evaluated at the accepted point) shorter
+// than step_tolerance standard errors: that step would only confirm the
+// solution. (On the bundled coarse fit, 2026-12-13, the step to go stayed at
+// 0.88-0.89 SE from iteration 4 on while every Gauss-Newton candidate was
+// rejected: the FE cost is not smooth on that scale; bench/calibrate/README.md.)
 class Convergence : public ceres::IterationCallback {
  public:
   Convergence(const double* x, const PlateMaterial& base, const MaterialFitOptions& options,
@@ -158,13 +216,33 @@ class Convergence : public ceres::IterationCallback {
                   alpha, evaluator_.runs(), t, s.iteration > 0 && !s.step_is_successful ? "  (step rejected)" : "");
       std::fflush(stdout);
     }
-    if (s.iteration == 0 || !s.step_is_successful) return ceres::SOLVER_CONTINUE;
+    if (s.iteration > 0 && !s.step_is_successful) {
+      ++rejected_;
+      return ceres::SOLVER_CONTINUE;
+    }
+    // Ceres evaluated the Jacobian at an accepted point (and at the start)
+    // before calling back: the step still to go is known without a model run.
+    const double step_to_go =
+        options_.step_tolerance > 0 ? evaluator_.gauss_newton_step_in_standard_errors(options_.huber_scale)
+                                    : std::numeric_limits<double>::infinity();
+    if (options_.verbose && std::isfinite(step_to_go))
+      std::printf("fit %3d  Gauss-Newton step to go %.3g standard errors\n", s.iteration, step_to_go);
+    char why[256];
+    if (step_to_go < options_.step_tolerance) {
+      std::snprintf(why, sizeof why,
+                    "converged: the Gauss-Newton step still to go is %.3g < step_tolerance %.3g standard errors "
+                    "(iteration %d)",
+                    step_to_go, options_.step_tolerance, s.iteration);
+      reason_ = why;
+      if (options_.verbose) std::printf("fit: %s\n", why);
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    if (s.iteration == 0) return ceres::SOLVER_CONTINUE;
     double largest_change = 0;
     for (int k = 0; k < n_; ++k) largest_change = std::max(largest_change, std::abs(x_[k] - previous_[k]));
     std::copy(x_, x_ + n_, previous_);
     const double previous_cost = s.cost + s.cost_change;
     const double relative_decrease = previous_cost > 0 ? s.cost_change / previous_cost : 0.0;
-    char why[256];
     if (largest_change < options_.parameter_tolerance)
       std::snprintf(why, sizeof why,
                     "converged: largest relative parameter change %.3g < parameter_tolerance %.3g (iteration %d)",
@@ -179,6 +257,7 @@ class Convergence : public ceres::IterationCallback {
     return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
   const std::string& reason() const { return reason_; }
+  int rejected_steps() const { return rejected_; }
 
  private:
   const double* x_;
@@ -188,6 +267,7 @@ class Convergence : public ceres::IterationCallback {
   const BatchEvaluator& evaluator_;
   double previous_[max_parameters];
   std::string reason_;
+  int rejected_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
@@ -395,6 +475,7 @@ MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestMod
   ceres::Solve(solver, &problem, &summary);
   result.termination = convergence.reason().empty() ? summary.message : convergence.reason();
   result.iterations = static_cast<int>(summary.iterations.size());
+  result.rejected_steps = convergence.rejected_steps();
   result.final_cost = summary.final_cost;
   result.material = material_of(x, start);
   result.free_parameters = static_cast<int>(free.size());
@@ -468,7 +549,7 @@ MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestMod
   }
 
   // Per-test residuals at the solution (one more batch, no Jacobian).
-  evaluator.PrepareForEvaluation(false, true);
+  evaluator.evaluate_at_solution();
   for (std::size_t t = 0; t < tests.size(); ++t) {
     const auto& F = evaluator.prediction(0, t);
     double s_rel = 0, s_scaled = 0;

@@ -42,6 +42,13 @@ struct MaterialFitOptions {
   // relative decrease below cost_tolerance.
   double parameter_tolerance = 1e-3;
   double cost_tolerance = 1e-4;
+  // ... or the Gauss-Newton step still to go from the accepted point (its
+  // Jacobian is at hand) shorter than step_tolerance standard errors, i.e.
+  // sqrt(delta^T C^-1 delta) with C the reported covariance: the next step
+  // cannot move the parameters by more than that fraction of their
+  // uncertainty, so it is not taken (saves its candidate and Jacobian runs).
+  // 0: off.
+  double step_tolerance = 0.1;
   bool verbose = true;                 // a progress line per iteration
 };
 
@@ -71,6 +78,7 @@ struct MaterialFitResult {
   std::size_t samples = 0;       // residuals: every force sample of every test
   int free_parameters = 0;
   int iterations = 0;
+  int rejected_steps = 0;        // Levenberg-Marquardt candidates rejected (each cost one model point, no Jacobian)
   int model_runs = 0;
   std::string termination;   // why the fit stopped (our convergence test or Ceres' message)
 };

@@ -50,7 +50,13 @@ struct PlateCurve {
   std::vector<double> unload_h, unload_F;
   // Force at approach h on the loading (or unloading) branch, linear between
   // samples; on unloading zero below the residual approach.
+  // Loading below the first sample (h_1, F_1): zero at h <= 0, and in between
+  // the power law F_1 (h/h_1)^n through that sample (small_approach_exponent);
+  // beyond the last sample, its force.
   double loading_force(double h) const;
+  // n of the loading branch below its first sample: the log slope of the first
+  // FE segment, within [1, 3/2] (see plate_model.cpp).
+  double small_approach_exponent() const;
   double unloading_force(double h) const;
 };
 

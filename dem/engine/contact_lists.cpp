@@ -13,11 +13,20 @@
 
 namespace greenbody::dem {
 
+std::pair<std::size_t, std::size_t> thread_share(std::size_t count) {
+  const auto t = static_cast<std::size_t>(omp_get_thread_num());
+  const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+  return {count * t / threads, count * (t + 1) / threads};
+}
+
 namespace {
 
+using Index = ContactLists::Index;
+
 // Copies into the new rows the histories (state, and branch cache if kept)
-// of the entries the old rows shared with them. Both rows are sorted by key,
-// so one linear merge suffices.
+// of the entries the old rows shared with them, and constructs the others
+// as fresh histories (the new rows' storage is unconstructed). Both rows are
+// sorted by key, so one linear merge suffices.
 template <class Key>
 void merge_row(const Key* old_keys, const ContactState* old_state, const ContactBranchCache* old_cache,
                std::size_t old_count, const Key* new_keys, ContactState* new_state, ContactBranchCache* new_cache,
@@ -26,15 +35,77 @@ void merge_row(const Key* old_keys, const ContactState* old_state, const Contact
   for (std::size_t b = 0; b < new_count; ++b) {
     while (a < old_count && old_keys[a] < new_keys[b]) ++a;
     const bool shared = a < old_count && old_keys[a] == new_keys[b];
-    new_state[b] = shared ? old_state[a] : ContactState{};
-    if (new_cache) new_cache[b] = shared ? old_cache[a] : ContactBranchCache{};
+    ::new (static_cast<void*>(new_state + b)) ContactState(shared ? old_state[a] : ContactState{});
+    if (new_cache)
+      ::new (static_cast<void*>(new_cache + b)) ContactBranchCache(shared ? old_cache[a] : ContactBranchCache{});
   }
 }
 
-template <class T>
-std::size_t bytes(const std::vector<T>& v) {
+template <class T, class A>
+std::size_t bytes(const std::vector<T, A>& v) {
   return v.capacity() * sizeof(T);
 }
+template <class V>
+void release(V& v) {
+  V().swap(v);
+}
+
+// Called by every thread of a team (or alone outside one): a[0, count) :=
+// its running (inclusive) sums. Each thread sums its block, then adds the
+// totals of the blocks before it: the same integers as the serial loop.
+// block_sums: one per thread, shared.
+void team_running_sum(Index* a, std::size_t count, Index* block_sums) {
+  const auto [begin, end] = thread_share(count);
+  const int t = omp_get_thread_num();
+  Index sum = 0;
+  for (std::size_t i = begin; i < end; ++i) sum += a[i];
+  block_sums[t] = sum;
+#pragma omp barrier
+  Index running = 0;
+  for (int u = 0; u < t; ++u) running += block_sums[u];
+  for (std::size_t i = begin; i < end; ++i) a[i] = running += a[i];
+#pragma omp barrier
+}
+
+// Called by every thread of a team (or alone): a stable counting sort of the
+// items 0 .. count-1 by key[item] < keys: order[first[c] .. first[c + 1]) are
+// the items of key c in ascending order (first has keys + 1 entries). Each
+// thread counts and places its own block of items, and a key's slots go to
+// the threads in block order, so the result is the serial sort's for any
+// team (the parallel radix-sort pass: Zagha & Blelloch, Supercomputing '91).
+// tally: threads x keys, block_sums: threads, both shared scratch.
+void team_counting_sort(const Index* key, std::size_t count, std::size_t keys, Index* first, Index* order,
+                        Index* tally, Index* block_sums) {
+  const int t = omp_get_thread_num(), threads = omp_get_num_threads();
+  Index* const mine = tally + static_cast<std::size_t>(t) * keys;
+  std::fill(mine, mine + keys, Index(0));
+  const auto [begin, end] = thread_share(count);
+  for (std::size_t i = begin; i < end; ++i) ++mine[key[i]];
+#pragma omp barrier
+  const auto [key_begin, key_end] = thread_share(keys);
+  Index sum = 0;
+  for (std::size_t c = key_begin; c < key_end; ++c)
+    for (int u = 0; u < threads; ++u) sum += tally[static_cast<std::size_t>(u) * keys + c];
+  block_sums[t] = sum;
+#pragma omp barrier
+  Index running = 0;
+  for (int u = 0; u < t; ++u) running += block_sums[u];
+  for (std::size_t c = key_begin; c < key_end; ++c) {
+    first[c] = running;
+    for (int u = 0; u < threads; ++u) {  // tally := where thread u puts its first item of key c
+      Index& k = tally[static_cast<std::size_t>(u) * keys + c];
+      const Index items = k;
+      k = running;
+      running += items;
+    }
+  }
+  if (t == threads - 1) first[keys] = running;
+#pragma omp barrier
+  for (std::size_t i = begin; i < end; ++i) order[mine[key[i]]++] = static_cast<Index>(i);
+#pragma omp barrier
+}
+
+int team_for(bool parallel) { return parallel ? std::max(1, omp_get_max_threads()) : 1; }
 
 }  // namespace
 
@@ -44,17 +115,39 @@ void ContactLists::build(const Particles& particles, const std::vector<Wall>& wa
     throw std::length_error("contact lists: more particles than 32-bit indices can address");
   build_pairs(particles, box, skin, parallel);
   build_walls(particles, walls, skin, parallel);
-  position_at_build_ = particles.position;
+  const std::size_t n = particles.size();
+  position_at_build_.resize(n);  // Vec3 is left uninitialised: the team writes it
+  const Vec3* const x = particles.position.data();
+  Vec3* const x_built = position_at_build_.data();
+#pragma omp parallel num_threads(team_for(parallel)) if (parallel)
+  {
+    const auto [begin, end] = thread_share(n);
+    std::copy(x + begin, x + end, x_built + begin);
+  }
   wall_point_at_build_.resize(walls.size());
   for (std::size_t w = 0; w < walls.size(); ++w) wall_point_at_build_[w] = walls[w].point;
 }
 
+// Every stage runs on the team, on fixed blocks (thread_share), so the lists
+// are the same for any thread count: the cell fill and the transposed index
+// are stable counting sorts (team_counting_sort), the row offsets running
+// sums of the row sizes (team_running_sum), the candidate rows and the
+// history merge per row. The new arrays are unconstructed until the thread
+// owning a row writes it (UninitializedAllocator), and what the build
+// replaces is released as soon as it is no longer read: the old transposed
+// index before the build, the cell list before the new histories are
+// allocated, the old rows before the new transposed index (peak memory:
+// old and new rows with their states, 2 x 52 B per candidate for
+// Hertz–Mindlin, plus the candidate buffers, 4 B).
 void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_setting, double skin, bool parallel) {
   const std::size_t n = P.size();
   // By value: the candidate loop below stores into its buffers, and through a
   // reference the box would be re-read after every store.
   const PeriodicBox box = box_setting;
   const double cutoff = 2.0 * P.largest_radius() + skin;
+  const int team = team_for(parallel);
+  const Vec3* const position = P.position.data();
+  const double* const radius = P.radius.data();
 
   // The grid: cells at least one cutoff wide. Periodic directions span [0, L);
   // open ones the particles' extent.
@@ -66,14 +159,13 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
       lo[k] = 0;
       extent = box.length[k];
     } else {
-      double a = 0, b = 0;
-      if (n > 0) {
-        a = b = P.position[0][k];
-        for (std::size_t i = 1; i < n; ++i) {
-          a = std::min(a, P.position[i][k]);
-          b = std::max(b, P.position[i][k]);
-        }
+      double a = std::numeric_limits<double>::infinity(), b = -a;
+#pragma omp parallel for num_threads(team) schedule(static) reduction(min : a) reduction(max : b) if (parallel)
+      for (std::size_t i = 0; i < n; ++i) {
+        a = std::min(a, position[i][k]);
+        b = std::max(b, position[i][k]);
       }
+      if (n == 0) a = b = 0;
       lo[k] = a;
       extent = std::max(b - a, cutoff);
     }
@@ -88,72 +180,83 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
   }
   const long n_cells = cells[0] * cells[1] * cells[2];
 
-  // Counting sort of the particles into cells; members ascend within a cell.
-  cell_of_.resize(n);
-  cell_start_.assign(n_cells + 1, 0);
+  release(second_offsets_);  // rebuilt at the end from the new rows
+  release(second_entries_);
+  const bool had_rows = pair_offsets_.size() == n + 1;  // a previous build for these particles
+  IndexVector new_offsets(n + 1), new_partner;
+  UninitializedVector<ContactState> new_state;
+  UninitializedVector<ContactBranchCache> new_cache;
+  // The cell list (scratch of this build): each particle's cell, the
+  // particles of each cell in ascending order.
+  IndexVector cell_of(n), cell_start(static_cast<std::size_t>(n_cells) + 1), members(n),
+      tally(static_cast<std::size_t>(team) * static_cast<std::size_t>(n_cells));
+  std::vector<Index> block_sums(static_cast<std::size_t>(team));
+
   const auto coordinate = [&](double x, int k) {
     const long c = static_cast<long>((x - lo[k]) / width[k]);
     return std::clamp(c, 0L, cells[k] - 1);
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = P.position[i];
-    const long c = coordinate(x.x(), 0) + cells[0] * (coordinate(x.y(), 1) + cells[1] * coordinate(x.z(), 2));
-    cell_of_[i] = static_cast<Index>(c);
-    ++cell_start_[c + 1];
-  }
-  for (long c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_members_.resize(n);
+#pragma omp parallel num_threads(team) if (parallel)
   {
-    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of_[i]]++] = static_cast<Index>(i);
-  }
+    const auto [begin, end] = thread_share(n);
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3& x = position[i];
+      cell_of[i] =
+          static_cast<Index>(coordinate(x.x(), 0) + cells[0] * (coordinate(x.y(), 1) + cells[1] * coordinate(x.z(), 2)));
+    }
+#pragma omp barrier
+    team_counting_sort(cell_of.data(), n, static_cast<std::size_t>(n_cells), cell_start.data(), members.data(),
+                       tally.data(), block_sums.data());
 
-  const bool had_rows = pair_offsets_.size() == n + 1;  // a previous build for these particles
-  std::vector<Index> new_offsets(n + 1, 0), new_partner;
-  std::vector<ContactState> new_state;
-  std::vector<ContactBranchCache> new_cache;
-  std::vector<std::vector<Index>> found(static_cast<std::size_t>(omp_get_max_threads()));
-
-  // Raw arrays: the pushes below could otherwise alias the vectors' bookkeeping.
-  const Vec3* const position = P.position.data();
-  const double* const radius = P.radius.data();
-  const Index* const start = cell_start_.data();
-  const Index* const members = cell_members_.data();
-#pragma omp parallel if (parallel)
-  {
-    std::vector<Index>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
-    mine.clear();
-    // Pass 1: each thread collects the sorted rows of its (static, hence
-    // contiguous and repeatable) block of particles.
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    // Pass 1: this thread's rows, sorted, into its buffer. The stencil (the
+    // member ranges of the 27 cells around a cell, x-neighbours merged into
+    // one range where they are consecutive) is made once per cell: the
+    // particles are in cell order (Engine sorts them), so consecutive rows
+    // mostly share it.
+    std::vector<Index> mine;
+    if (had_rows) mine.reserve(pair_offsets_[end] - pair_offsets_[begin] + (pair_offsets_[end] - pair_offsets_[begin]) / 8);
+    std::array<std::pair<Index, Index>, 27> ranges;
+    int n_ranges = 0;
+    long stencil_cell = -1;
+    const Index* const start = cell_start.data();
+    for (std::size_t i = begin; i < end; ++i) {
       const std::size_t first = mine.size();
       const Vec3 xi = position[i];
       const double Ri = radius[i];
-      const long c = cell_of_[i];
-      const long cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
-      for (long dz = -1; dz <= 1; ++dz) {
-        long z = cz + dz;
-        if (box.periodic[2]) z = z < 0 ? z + cells[2] : (z >= cells[2] ? z - cells[2] : z);  // |dz| <= 1
-        else if (z < 0 || z >= cells[2]) continue;
-        for (long dy = -1; dy <= 1; ++dy) {
-          long y = cy + dy;
-          if (box.periodic[1]) y = y < 0 ? y + cells[1] : (y >= cells[1] ? y - cells[1] : y);
-          else if (y < 0 || y >= cells[1]) continue;
-          for (long dx = -1; dx <= 1; ++dx) {
-            long x = cx + dx;
-            if (box.periodic[0]) x = x < 0 ? x + cells[0] : (x >= cells[0] ? x - cells[0] : x);
-            else if (x < 0 || x >= cells[0]) continue;
-            const long cell = x + cells[0] * (y + cells[1] * z);
-            for (Index m = start[cell], m_end = start[cell + 1]; m < m_end; ++m) {
-              const Index j = members[m];
-              if (j <= i) continue;
-              const double reach = Ri + radius[j] + skin;
-              if (box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
+      const long c = cell_of[i];
+      if (c != stencil_cell) {
+        stencil_cell = c;
+        n_ranges = 0;
+        const long cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
+        for (long dz = -1; dz <= 1; ++dz) {
+          long z = cz + dz;
+          if (box.periodic[2]) z = z < 0 ? z + cells[2] : (z >= cells[2] ? z - cells[2] : z);  // |dz| <= 1
+          else if (z < 0 || z >= cells[2]) continue;
+          for (long dy = -1; dy <= 1; ++dy) {
+            long y = cy + dy;
+            if (box.periodic[1]) y = y < 0 ? y + cells[1] : (y >= cells[1] ? y - cells[1] : y);
+            else if (y < 0 || y >= cells[1]) continue;
+            const long row = cells[0] * (y + cells[1] * z);
+            if (cx >= 1 && cx + 1 < cells[0]) {  // cells cx-1, cx, cx+1 hold consecutive members
+              ranges[n_ranges++] = {start[row + cx - 1], start[row + cx + 2]};
+              continue;
+            }
+            for (long dx = -1; dx <= 1; ++dx) {
+              long x = cx + dx;
+              if (box.periodic[0]) x = x < 0 ? x + cells[0] : (x >= cells[0] ? x - cells[0] : x);
+              else if (x < 0 || x >= cells[0]) continue;
+              ranges[n_ranges++] = {start[row + x], start[row + x + 1]};
             }
           }
         }
       }
+      for (int r = 0; r < n_ranges; ++r)
+        for (Index m = ranges[r].first, m_end = ranges[r].second; m < m_end; ++m) {
+          const Index j = members[m];
+          if (j <= i) continue;
+          const double reach = Ri + radius[j] + skin;
+          if (box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
+        }
       // A bonded contact stays a candidate however far it has opened: its
       // bond is the law's to break, not the list's to forget.
       if (had_rows)
@@ -163,27 +266,35 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
       mine.erase(std::unique(mine.begin() + static_cast<long>(first), mine.end()), mine.end());
       new_offsets[i + 1] = static_cast<Index>(mine.size() - first);
     }
+#pragma omp master
+    new_offsets[0] = 0;
+    team_running_sum(new_offsets.data() + 1, n, block_sums.data());
 #pragma omp single
     {
-      for (std::size_t i = 0; i < n; ++i) new_offsets[i + 1] += new_offsets[i];
-      new_partner.resize(new_offsets[n]);
+      release(cell_of);  // the cell list is done with: give it back before the new histories
+      release(cell_start);
+      release(members);
+      release(tally);
+      new_partner.resize(new_offsets[n]);  // unconstructed: written row by row below
       new_state.resize(new_offsets[n]);
       if (branch_cache_) new_cache.resize(new_offsets[n]);
     }
-    // Pass 2: the same static schedule gives each thread the same rows, in
-    // order, so its buffer is read back sequentially; then the history merge.
-    std::size_t cursor = 0;
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    // Pass 2: the same blocks, so this thread reads its buffer back in
+    // order; then the history merge of each row.
+    const Index* cursor = mine.data();
+    for (std::size_t i = begin; i < end; ++i) {
       const Index b = new_offsets[i], e = new_offsets[i + 1];
-      std::copy(mine.begin() + static_cast<long>(cursor), mine.begin() + static_cast<long>(cursor + (e - b)),
-                new_partner.begin() + b);
+      std::copy(cursor, cursor + (e - b), new_partner.data() + b);
       cursor += e - b;
       if (had_rows) {
         const Index ob = pair_offsets_[i], oe = pair_offsets_[i + 1];
         merge_row(pair_partner_.data() + ob, pair_state_.data() + ob, branch_cache_ ? pair_cache_.data() + ob : nullptr,
                   oe - ob, new_partner.data() + b, new_state.data() + b,
                   branch_cache_ ? new_cache.data() + b : nullptr, e - b);
+      } else {
+        for (Index k = b; k < e; ++k) ::new (static_cast<void*>(new_state.data() + k)) ContactState{};
+        if (branch_cache_)
+          for (Index k = b; k < e; ++k) ::new (static_cast<void*>(new_cache.data() + k)) ContactBranchCache{};
       }
     }
   }
@@ -191,28 +302,29 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
   pair_partner_.swap(new_partner);
   pair_state_.swap(new_state);
   pair_cache_.swap(new_cache);
-
-  // The cell list is scratch of this build only: give it back (the engine's
-  // memory per particle counts what it holds between builds).
-  std::vector<Index>().swap(cell_start_);
-  std::vector<Index>().swap(cell_members_);
-  std::vector<Index>().swap(cell_of_);
+  release(new_offsets);  // the old rows
+  release(new_partner);
+  release(new_state);
+  release(new_cache);
 
   // Transpose: the entries where each particle is the second body, in
-  // ascending first body (the fill runs through the rows in order).
-  second_offsets_.assign(n + 1, 0);
-  for (const Index j : pair_partner_) ++second_offsets_[j + 1];
-  for (std::size_t j = 0; j < n; ++j) second_offsets_[j + 1] += second_offsets_[j];
-  second_entries_.resize(pair_partner_.size());
-  std::vector<Index> fill(second_offsets_.begin(), second_offsets_.end() - 1);
-  for (Index k = 0; k < pair_partner_.size(); ++k) second_entries_[fill[pair_partner_[k]]++] = k;
+  // ascending entry (= ascending first body: rows are stored in order).
+  const std::size_t entries = pair_partner_.size();
+  second_offsets_.resize(n + 1);
+  second_entries_.resize(entries);
+  IndexVector tally_j(static_cast<std::size_t>(team) * n);
+#pragma omp parallel num_threads(team) if (parallel)
+  team_counting_sort(pair_partner_.data(), entries, n, second_offsets_.data(), second_entries_.data(), tally_j.data(),
+                     block_sums.data());
 }
 
 void ContactLists::build_walls(const Particles& P, const std::vector<Wall>& walls, double skin, bool parallel) {
   const std::size_t n = P.size();
-  std::vector<Index> new_offsets(n + 1, 0), new_index;
-  std::vector<ContactState> new_state;
-  std::vector<ContactBranchCache> new_cache;
+  const int team = team_for(parallel);
+  IndexVector new_offsets(n + 1), new_index;
+  UninitializedVector<ContactState> new_state;
+  UninitializedVector<ContactBranchCache> new_cache;
+  std::vector<Index> block_sums(static_cast<std::size_t>(team));
   const bool had_rows = wall_offsets_.size() == n + 1;
   const auto bonded = [&](std::size_t i, std::size_t w) {  // kept however far it opened (see build_pairs)
     if (!had_rows) return false;
@@ -223,33 +335,32 @@ void ContactLists::build_walls(const Particles& P, const std::vector<Wall>& wall
   const auto near = [&](std::size_t i, std::size_t w) {
     return walls[w].proximity(P.position[i]).distance < P.radius[i] + skin || bonded(i, w);
   };
-#pragma omp parallel if (parallel)
+#pragma omp parallel num_threads(team) if (parallel)
   {
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    const auto [begin, end] = thread_share(n);
+    for (std::size_t i = begin; i < end; ++i) {
       Index count = 0;
       for (std::size_t w = 0; w < walls.size(); ++w) count += near(i, w) ? 1 : 0;
       new_offsets[i + 1] = count;
     }
+#pragma omp master
+    new_offsets[0] = 0;
+    team_running_sum(new_offsets.data() + 1, n, block_sums.data());
 #pragma omp single
     {
-      for (std::size_t i = 0; i < n; ++i) new_offsets[i + 1] += new_offsets[i];
-      new_index.resize(new_offsets[n]);
+      new_index.resize(new_offsets[n]);  // unconstructed: written row by row below
       new_state.resize(new_offsets[n]);
       if (branch_cache_) new_cache.resize(new_offsets[n]);
     }
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      Index e = new_offsets[i];
+    for (std::size_t i = begin; i < end; ++i) {
+      const Index b = new_offsets[i];
+      Index e = b;
       for (std::size_t w = 0; w < walls.size(); ++w)
         if (near(i, w)) new_index[e++] = static_cast<Index>(w);
-      const Index b = new_offsets[i];
-      if (had_rows) {
-        const Index ob = wall_offsets_[i], oe = wall_offsets_[i + 1];
-        merge_row(wall_index_.data() + ob, wall_state_.data() + ob, branch_cache_ ? wall_cache_.data() + ob : nullptr,
-                  oe - ob, new_index.data() + b, new_state.data() + b,
-                  branch_cache_ ? new_cache.data() + b : nullptr, e - b);
-      }
+      const Index ob = had_rows ? wall_offsets_[i] : 0, oe = had_rows ? wall_offsets_[i + 1] : 0;
+      merge_row(wall_index_.data() + ob, wall_state_.data() + ob, branch_cache_ ? wall_cache_.data() + ob : nullptr,
+                oe - ob, new_index.data() + b, new_state.data() + b, branch_cache_ ? new_cache.data() + b : nullptr,
+                e - b);
     }
   }
   wall_offsets_.swap(new_offsets);
@@ -295,8 +406,7 @@ std::size_t ContactLists::memory_bytes() const {
   return bytes(pair_offsets_) + bytes(pair_partner_) + bytes(pair_state_) + bytes(pair_cache_) +
          bytes(second_offsets_) + bytes(second_entries_) + bytes(wall_offsets_) + bytes(wall_index_) +
          bytes(wall_state_) + bytes(wall_cache_) +
-         bytes(position_at_build_) + bytes(wall_point_at_build_) + bytes(cell_start_) + bytes(cell_members_) +
-         bytes(cell_of_);
+         bytes(position_at_build_) + bytes(wall_point_at_build_);
 }
 
 namespace {
@@ -329,47 +439,57 @@ void get_history(binary::Reader& in, ContactHistory& h) {
 // The on-disk format is the whole ContactHistory per entry whatever the
 // storage (a list without branch caches writes their defaults), so a
 // checkpoint does not depend on it.
-void put_histories(binary::Writer& out, const std::vector<ContactState>& state,
-                   const std::vector<ContactBranchCache>& cache) {
+void put_histories(binary::Writer& out, const UninitializedVector<ContactState>& state,
+                   const UninitializedVector<ContactBranchCache>& cache) {
   out.put(static_cast<std::uint64_t>(state.size()));
   for (std::size_t k = 0; k < state.size(); ++k)
     put_history(out, join_history(state[k], cache.empty() ? nullptr : &cache[k]));
 }
-void get_histories(binary::Reader& in, std::vector<ContactState>& state, std::vector<ContactBranchCache>& cache,
+void get_histories(binary::Reader& in, UninitializedVector<ContactState>& state,
+                   UninitializedVector<ContactBranchCache>& cache,
                    bool keep_cache) {
   const auto n = in.get<std::uint64_t>();
   if (n > (std::uint64_t(1) << 36)) in.fail("holds an implausible number of contacts");
-  state.resize(n);
-  cache.resize(keep_cache ? n : 0);
+  state.assign(n, ContactState{});
+  cache.assign(keep_cache ? n : 0, ContactBranchCache{});
   ContactHistory h;
   for (std::size_t k = 0; k < n; ++k) {
     get_history(in, h);
     split_history(h, state[k], keep_cache ? &cache[k] : nullptr);
   }
 }
+// Index arrays in the format of Writer::put(std::vector) (size, then items).
+void put_indices(binary::Writer& out, const UninitializedVector<Index>& v) {
+  out.put(std::vector<Index>(v.begin(), v.end()));
+}
+void get_indices(binary::Reader& in, UninitializedVector<Index>& v) {
+  std::vector<Index> read;
+  in.get(read);
+  v.assign(read.begin(), read.end());
+}
 }  // namespace
 
 void ContactLists::save(binary::Writer& out) const {
-  out.put(pair_offsets_);
-  out.put(pair_partner_);
+  put_indices(out, pair_offsets_);
+  put_indices(out, pair_partner_);
   put_histories(out, pair_state_, pair_cache_);
-  out.put(second_offsets_);
-  out.put(second_entries_);
-  out.put(wall_offsets_);
-  out.put(wall_index_);
+  put_indices(out, second_offsets_);
+  put_indices(out, second_entries_);
+  put_indices(out, wall_offsets_);
+  put_indices(out, wall_index_);
   put_histories(out, wall_state_, wall_cache_);
   out.put(position_at_build_);
   out.put(wall_point_at_build_);
 }
 
 void ContactLists::load(binary::Reader& in) {
-  in.get(pair_offsets_);
-  in.get(pair_partner_);
+  get_indices(in, pair_offsets_);
+  get_indices(in, pair_partner_);
   get_histories(in, pair_state_, pair_cache_, branch_cache_);
-  in.get(second_offsets_);
-  in.get(second_entries_);
-  in.get(wall_offsets_);
-  in.get(wall_index_);
+  get_indices(in, second_offsets_);
+  get_indices(in, second_entries_);
+  get_indices(in, wall_offsets_);
+  get_indices(in, wall_index_);
   get_histories(in, wall_state_, wall_cache_, branch_cache_);
   in.get(position_at_build_);
   in.get(wall_point_at_build_);
@@ -381,9 +501,9 @@ void ContactLists::load(binary::Reader& in) {
 }
 
 void ContactLists::drop_particles(const std::vector<long>& new_index, std::size_t kept) {
-  std::vector<Index> offsets(kept + 1, 0), partners;
-  std::vector<ContactState> states;
-  std::vector<ContactBranchCache> caches;
+  IndexVector offsets(kept + 1, 0), partners;
+  UninitializedVector<ContactState> states;
+  UninitializedVector<ContactBranchCache> caches;
   std::vector<Vec3> at_build(kept);
   // Rows stay sorted: the renumbering keeps the order of the kept granules.
   for (std::size_t i = 0; i + 1 < pair_offsets_.size(); ++i) {

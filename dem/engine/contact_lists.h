@@ -26,7 +26,18 @@
 // body j, in ascending i) lets the force reduction visit every contact of a
 // particle in a fixed order without atomics: results are bitwise the same for
 // any thread count.
+//
+// A build runs wholly on the OpenMP team (contact_lists.cpp: the cell fill and
+// the transpose as stable counting sorts, the offsets as running sums, rows
+// and merge per row, the new arrays first written by the thread owning them),
+// with the same lists for any team; what it replaces is released as soon as
+// it is no longer read, so that the old and new histories are the only large
+// arrays that coexist (peak memory, issue 6).
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "dem/engine/particles.h"
@@ -79,6 +90,38 @@ inline void split_history(const ContactHistory& h, ContactState& s, ContactBranc
     c->bond_opening_max = h.bond_opening_max;
   }
 }
+
+// An allocator that leaves the elements of `resize(n)` unconstructed (a
+// value given, as in assign(n, x) or push_back(x), is copied as usual). The
+// lists and the engine's contact slots are rebuilt every few tens of steps
+// and then written element by element by the OpenMP team: with std::vector's
+// value-initialising resize one thread would first fill (and page in) every
+// new array alone, a serial pass as long as the parallel merge (issue 6).
+// Whoever resizes must construct every element before it is read.
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitializedAllocator<U>;
+  };
+  UninitializedAllocator() = default;
+  template <class U>
+  UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U*) noexcept {
+    static_assert(std::is_trivially_destructible_v<U>, "elements left unconstructed must not need a destructor");
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+template <class T>
+using UninitializedVector = std::vector<T, UninitializedAllocator<T>>;
+
+// The calling thread's contiguous share [first, second) of `count` items in
+// its OpenMP team (equal static blocks; the whole range outside a team).
+std::pair<std::size_t, std::size_t> thread_share(std::size_t count);
 
 namespace binary {
 class Writer;
@@ -174,18 +217,17 @@ class ContactLists {
   void build_pairs(const Particles& particles, const PeriodicBox& box, double skin, bool parallel);
   void build_walls(const Particles& particles, const std::vector<Wall>& walls, double skin, bool parallel);
 
-  std::vector<Index> pair_offsets_{0}, pair_partner_;
+  using IndexVector = UninitializedVector<Index>;
+  IndexVector pair_offsets_{0}, pair_partner_;
   bool branch_cache_ = true;
-  std::vector<ContactState> pair_state_;
-  std::vector<ContactBranchCache> pair_cache_;  // empty without branch caches
-  std::vector<Index> second_offsets_{0}, second_entries_;
-  std::vector<Index> wall_offsets_{0}, wall_index_;
-  std::vector<ContactState> wall_state_;
-  std::vector<ContactBranchCache> wall_cache_;
+  UninitializedVector<ContactState> pair_state_;
+  UninitializedVector<ContactBranchCache> pair_cache_;  // empty without branch caches
+  IndexVector second_offsets_{0}, second_entries_;
+  IndexVector wall_offsets_{0}, wall_index_;
+  UninitializedVector<ContactState> wall_state_;
+  UninitializedVector<ContactBranchCache> wall_cache_;
   std::vector<Vec3> position_at_build_;
   std::vector<Vec3> wall_point_at_build_;
-  // Scratch of the cell list during a build (released at its end).
-  std::vector<Index> cell_start_, cell_members_, cell_of_;
 };
 
 }  // namespace greenbody::dem

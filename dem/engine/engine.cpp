@@ -17,8 +17,8 @@ namespace greenbody::dem {
 
 namespace {
 
-template <class T>
-std::size_t bytes(const std::vector<T>& v) {
+template <class T, class A>
+std::size_t bytes(const std::vector<T, A>& v) {
   return v.capacity() * sizeof(T);
 }
 
@@ -38,42 +38,40 @@ inline ContactKinematics contact_kinematics(double approach, const Vec3& normal,
   return k;
 }
 
-// PeriodicBox::minimum_image and wrap with the box's flags and half lengths
-// held by value: the force loop and the drift call them for every candidate
-// pair and particle, and through a reference to the settings they would be
-// re-read after every store (the compiler cannot rule out aliasing). The same
-// arithmetic, so the same results bit for bit. (Branches, not selects: the
-// shifts are rare and well predicted, and writing every component would
-// defeat the store-to-load forwarding into the vector code that follows.)
+// PeriodicBox::minimum_image and wrap with the box's half lengths held by
+// value: the force loop and the drift call them for every candidate pair and
+// particle, and through a reference to the settings they would be re-read
+// after every store (the compiler cannot rule out aliasing). The same
+// arithmetic, so the same results bit for bit, with fewer tests per call: an
+// open direction gets half = +inf and lower bound -inf (never shifted, no
+// flag to test), and one |d| > L/2 test per component selects the shift
+// d - copysign(L, d) (= d - L or d + L, exactly). A branch, not a select:
+// the shifts are rare and well predicted.
 struct FastBox {
   explicit FastBox(const PeriodicBox& box) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 3; ++k) {
-      periodic[k] = box.periodic[k];
-      length[k] = box.length[k];
-      half[k] = 0.5 * box.length[k];
+      const bool p = box.periodic[k];
+      length[k] = p ? box.length[k] : 0.0;
+      half[k] = p ? 0.5 * box.length[k] : inf;
+      upper[k] = p ? box.length[k] : inf;
+      lower[k] = p ? 0.0 : -inf;
     }
   }
   Vec3 minimum_image(Vec3 d) const {
-    for (int k = 0; k < 3; ++k) {
-      if (!periodic[k]) continue;
-      if (d[k] > half[k])
-        d[k] -= length[k];
-      else if (d[k] < -half[k])
-        d[k] += length[k];
-    }
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(d[k]) > half[k]) d[k] -= std::copysign(length[k], d[k]);
     return d;
   }
   void wrap(Vec3& x) const {
     for (int k = 0; k < 3; ++k) {
-      if (!periodic[k]) continue;
-      if (x[k] >= length[k])
+      if (x[k] >= upper[k])
         x[k] -= length[k];
-      else if (x[k] < 0)
+      else if (x[k] < lower[k])
         x[k] += length[k];
     }
   }
-  bool periodic[3];
-  double length[3], half[3];
+  double length[3], half[3], upper[3], lower[3];
 };
 
 // A contact whose bodies are apart and that holds no bond: the law would
@@ -93,22 +91,23 @@ inline void release(ContactState& state, ContactBranchCache* cache, bool beyond_
   }
 }
 
-// The energy the shear spring gains when k_t changes from k_old to k_t before
-// the step's increment, by the rules of contact_law.h (tangential_update_for):
-// liggghts keeps the stored displacement (F scaled by k_t/k_old), dissipative
-// scales F by min(1, k_t/k_old); spring energy |F|^2/(2 k). (The projection
-// onto the new contact plane is left out: second order in the rotation.)
-template <TangentialRule rule>
-inline double spring_rescale_energy(double spring2_old, double k_old, double k_t) {
-  if (!(k_old > 0) || !(k_t > 0) || spring2_old == 0) return 0.0;
-  const double e_old = 0.5 * spring2_old / k_old;
-  const double ratio = k_t / k_old;
-  if constexpr (rule == TangentialRule::liggghts) return e_old * (ratio - 1);
-  else {
-    const double scale = std::min(1.0, ratio);
-    return e_old * (scale * scale / ratio - 1);
+// R* and m* of the pairs of one row (ContactPair::particles' arithmetic,
+// so the same bits), recomputed only when the partner's radius or mass is not
+// the last partner's: a monodisperse row (the benchmark) divides twice per
+// row instead of twice per touching contact.
+struct RowPairConstants {
+  RowPairConstants(double R, double m) : R_i(R), m_i(m) {}
+  void set_partner(double R, double m) {
+    if (R == R_j && m == m_j) return;
+    R_j = R;
+    m_j = m;
+    effective_radius = R_i * R_j / (R_i + R_j);
+    effective_mass = m_i * m_j / (m_i + m_j);
   }
-}
+  double R_i, m_i;
+  double R_j = std::numeric_limits<double>::quiet_NaN(), m_j = std::numeric_limits<double>::quiet_NaN();
+  double effective_radius = 0, effective_mass = 0;
+};
 
 // A fractured granule's contact: the force (normal and tangential together)
 // scaled down onto the cap; the law's history goes on as before.
@@ -186,13 +185,33 @@ void Engine::sort_particles() {
 }
 
 void Engine::rebuild_lists() {
+  // The contact slots are rewritten for the new entries anyway: give them
+  // back first, so that they do not add to the build's peak memory (old and
+  // new lists coexist during the build; issue 6, <= 1 KB per particle).
+  decltype(pair_forces_)().swap(pair_forces_);
+  decltype(pair_touching_)().swap(pair_touching_);
+  decltype(wall_forces_)().swap(wall_forces_);
   lists_.build(particles_, walls_, settings_.box, settings_.skin, parallel());
   // The entries changed: every slot starts empty (the force loop writes the
-  // touching ones and clears a slot only when its contact opens).
-  pair_forces_.assign(lists_.pair_entries(), PairForce{});
-  pair_touching_.assign(lists_.pair_entries(), 0);
-  wall_forces_.assign(lists_.wall_entries(), WallForce{});
-  cut_rows(team_size());
+  // touching ones and clears a slot only when its contact opens). Cleared by
+  // the team (the storage is unconstructed): no serial pass pages them in.
+  const std::size_t pairs = lists_.pair_entries(), wall_entries = lists_.wall_entries();
+  pair_forces_.resize(pairs);
+  pair_touching_.resize(pairs);
+  wall_forces_.resize(wall_entries);
+  PairForce* const slots = pair_forces_.data();
+  std::uint8_t* const touching = pair_touching_.data();
+  WallForce* const wall_slots = wall_forces_.data();
+  const int team = team_size();
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    const auto [begin, end] = thread_share(pairs);
+    for (std::size_t k = begin; k < end; ++k) ::new (static_cast<void*>(slots + k)) PairForce{};
+    std::fill(touching + begin, touching + end, std::uint8_t(0));
+    const auto [wall_begin, wall_end] = thread_share(wall_entries);
+    for (std::size_t q = wall_begin; q < wall_end; ++q) ::new (static_cast<void*>(wall_slots + q)) WallForce{};
+  }
+  cut_rows(team);
   ++rebuilds_;
 }
 
@@ -213,8 +232,15 @@ void Engine::cut_rows(int threads) {
   const double total = listed ? work_before(n) : static_cast<double>(n);
   std::size_t i = 0;
   for (int t = 1; t < threads; ++t) {
+    // The first particle with at least t/threads of the work before it
+    // (work_before rises strictly: a bisection, not a pass over the rows).
     const double target = total * t / threads;
-    while (i < n && (listed ? work_before(i) : static_cast<double>(i)) < target) ++i;
+    std::size_t past = n;
+    while (i < past) {
+      const std::size_t mid = i + (past - i) / 2;
+      if ((listed ? work_before(mid) : static_cast<double>(mid)) < target) i = mid + 1;
+      else past = mid;
+    }
     rows_of_thread_[static_cast<std::size_t>(t)] = i;
   }
   largest_step_.assign(8 * static_cast<std::size_t>(threads), 0.0);
@@ -421,9 +447,16 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
     const double spring2_old = slip_rows ? state.tangential_force.squaredNorm() : 0.0;
     const double k_old = state.tangential_stiffness;
     ContactResponse r = law_.evaluate_with(normal, pair, kin, history);
-    split_history(history, state, cached ? cache : nullptr);
+    // The law rewrites the branch cache only where h_max grows (new branches,
+    // a remade bond) or a bond opens past its peak (its damage); otherwise it
+    // holds what was read, so only the state goes back (88 B fewer stores per
+    // touching contact on unloading, reloading and bonded branches).
+    const bool cache_changed =
+        cached && (history.h_max != state.h_max || history.bond_opening_max != cache->bond_opening_max);
+    split_history(history, state, cache_changed ? cache : nullptr);
     if (slip_rows)  // what the tangential model took out: slip, less what the stiffness rescale put in
-      r.slip_energy -= spring_rescale_energy<Normal::tangential_rule>(spring2_old, k_old, r.tangential_stiffness);
+      r.slip_energy -= detail::SpringRescale<Normal::tangential_rule>::energy_gain(spring2_old, k_old,
+                                                                                   r.tangential_stiffness);
     return r;
   };
 
@@ -434,6 +467,7 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
     Vec3 F_i = m_i * g;
     Vec3 T_i = Vec3::Zero();
     double slip_i = 0;
+    RowPairConstants row_pair(R_i, m_i);
     const ContactLists::Index row_end = offsets[i + 1];
     for (ContactLists::Index k = offsets[i]; k < row_end; ++k) {
       const auto j = partner[k];
@@ -454,11 +488,15 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
       }
       const double distance = std::sqrt(r2);
       const double h = reach - distance;
+      // d / distance, not d * (1 / distance): one division instead of three,
+      // but not the same bits, and the last step's punch force of the
+      // benchmark (a chaotic packing) moved from -2.06 % to -5.15 % of
+      // LIGGGHTS's at 20 000 steps (limit 5 %).
       const Vec3 n_ij = d / distance;
-      const double m_j = mass[j];
+      row_pair.set_partner(R_j, mass[j]);
       // ContactPair::particles, spelt out so that it inlines.
       // A fractured granule bonds no more (cap pointer only set once one has).
-      const ContactPair pair{R_i * R_j / reach, m_i * m_j / (m_i + m_j), mu,
+      const ContactPair pair{row_pair.effective_radius, row_pair.effective_mass, mu,
                              bonding && (!cap || (cap[i] == kNoCap && cap[j] == kNoCap))};
       const ContactKinematics kin =
           contact_kinematics(h, n_ij, v_i - v[j], R_i - 0.5 * h, w_i, R_j - 0.5 * h, w[j], interval);

@@ -236,9 +236,10 @@ class Engine {
   EngineSettings settings_;
   TimeStepLimits limits_;
   ContactLists lists_;
-  std::vector<PairForce> pair_forces_;
-  std::vector<std::uint8_t> pair_touching_;  // 1: the entry carries a force this evaluation
-  std::vector<WallForce> wall_forces_;
+  // Unconstructed on resize (contact_lists.h): rebuild_lists clears them on the team.
+  UninitializedVector<PairForce> pair_forces_;
+  UninitializedVector<std::uint8_t> pair_touching_;  // 1: the entry carries a force this evaluation
+  UninitializedVector<WallForce> wall_forces_;
   std::vector<std::uint32_t> original_index_;  // empty: not renumbered
   std::vector<std::size_t> rows_of_thread_;  // thread t: particles [t], [t + 1)
   std::vector<double> largest_step_;  // per thread, 8 apart (own cache line): squared drift from the build

@@ -29,6 +29,7 @@
 // dF_N/dh for Hertz, dF_L/dh on virgin loading and the elastic stiffness at
 // h_max on the elastic and bonded branches of the other families (constant
 // per h_max, so the damping does not jump where the branch changes at speed).
+#include <algorithm>
 #include <string>
 #include <variant>
 
@@ -101,6 +102,37 @@ void tangential_update(TangentialRule rule, const ContactPair& pair, const Conta
                        double shear_modulus, double damping_coefficient, double tension,
                        ContactHistory& history, ContactResponse& response);
 
+// How the stored shear spring follows a change of the tangential stiffness
+// k_old -> k_t, by the family's TangentialRule (contact.h). The rule lives here
+// once: tangential_update_for applies the factor, and the engine's energy
+// balance (EngineSettings::track_slip_energy) takes the spring energy the
+// rescale adds from energy_gain.
+template <TangentialRule rule>
+struct SpringRescale {
+  // The factor on the stored force (k_old > 0): LIGGGHTS keeps the stored
+  // displacement (F scaled by k_t/k_old); the dissipative rule scales F by
+  // min(1, k_t/k_old), so a stiffer contact never adds energy.
+  static double factor(double k_old, double k_t) {
+    if constexpr (rule == TangentialRule::liggghts) return k_t / k_old;
+    else return std::min(1.0, k_t / k_old);
+  }
+  // The spring energy |F|^2/(2k) gained by the rescale of a stored force of
+  // squared magnitude spring2_old, before the step's increment (the
+  // projection onto the new contact plane is left out: second order in the
+  // rotation). Liggghts: e_old (k_t/k_old - 1); dissipative, s = min(1,
+  // k_t/k_old): e_old (s^2 k_old/k_t - 1) <= 0.
+  static double energy_gain(double spring2_old, double k_old, double k_t) {
+    if (!(k_old > 0) || !(k_t > 0) || spring2_old == 0) return 0.0;
+    const double e_old = 0.5 * spring2_old / k_old;
+    const double ratio = k_t / k_old;
+    if constexpr (rule == TangentialRule::liggghts) return e_old * (ratio - 1);
+    else {
+      const double scale = std::min(1.0, ratio);
+      return e_old * (scale * scale / ratio - 1);
+    }
+  }
+};
+
 template <TangentialRule rule, bool can_bond>
 inline void tangential_update_for(const ContactPair& pair, const ContactKinematics& kin, double shear_modulus,
                                   double damping_coefficient, double tension, ContactHistory& history,
@@ -122,7 +154,7 @@ inline void tangential_update_for(const ContactPair& pair, const ContactKinemati
 
   Vec3 spring = history.tangential_force;
   if constexpr (rule == TangentialRule::liggghts) {
-    spring = k_old > 0 ? Vec3(spring * (k_t / k_old)) : Vec3::Zero();
+    spring = k_old > 0 ? Vec3(spring * SpringRescale<rule>::factor(k_old, k_t)) : Vec3::Zero();
     spring -= k_t * kin.tangential_increment;
     spring -= n.dot(spring) * n;
   } else {
@@ -135,7 +167,7 @@ inline void tangential_update_for(const ContactPair& pair, const ContactKinemati
       const double projected = spring.norm();
       spring = projected > 0 ? Vec3(spring * (magnitude / projected)) : Vec3::Zero();
     }
-    spring = k_old > 0 ? Vec3(spring * std::min(1.0, k_t / k_old)) : Vec3::Zero();
+    spring = k_old > 0 ? Vec3(spring * SpringRescale<rule>::factor(k_old, k_t)) : Vec3::Zero();
     spring -= k_t * kin.tangential_increment;
   }
   Vec3 damping = Vec3::Zero();

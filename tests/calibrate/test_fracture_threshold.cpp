@@ -1,6 +1,7 @@
 // The granule fracture threshold end to end (issues 5 and 6): `greenbody-calibrate
 // law --fractures` on the bundled Powder A fracture tests, with real
-// greenbody-fem plate and pair runs on the coarse mesh, writes a /fracture that
+// greenbody-fem plate runs (one per granule diameter, calibrate/fracture_fit.h,
+// the code `material --fractures` runs too) and pair runs on the coarse mesh, writes a /fracture that
 // the DEM's crush takes (fracture.from_law_file), in the DEM's criterion and
 // units, with a scale that matches what the data were made from.
 #include <gtest/gtest.h>
@@ -90,7 +91,8 @@ TEST_F(FractureThreshold, BundledFractureTestsGiveTheDemAThresholdInItsCriterion
   using io::ColumnSpec;
   std::vector<ColumnSpec> columns = {ColumnSpec::text("test_id")};
   for (const char* k : {"granule_diameter_m", "fracture_approach_m", "fracture_force_N", "fe_force_N",
-                        "equivalent_force_N", "sigma1_max_Pa", "sigma1_r_m", "sigma1_z_m", "love_weber_mean_Pa"})
+                        "equivalent_force_N", "sigma1_max_Pa", "sigma1_r_m", "sigma1_z_m", "love_weber_mean_Pa",
+                        "equivalent_force_at_reference_N"})
     columns.push_back(ColumnSpec::real(k));
   const auto rows = io::read_csv(dir_ / "out" / "fracture_criterion.csv", columns);
   ASSERT_EQ(rows.rows(), 3u);
@@ -106,6 +108,10 @@ TEST_F(FractureThreshold, BundledFractureTestsGiveTheDemAThresholdInItsCriterion
     // force (noise-free data; coarse mesh and the FE code differ by ~1-2 %).
     EXPECT_NEAR(rows.real("fe_force_N")[i] / rows.real("fracture_force_N")[i], 1.0, 0.03);
     ln_r += std::log(r) / 3;
+    // Brought to D_ref by the fitted size law (the Weibull plot's abscissa).
+    EXPECT_NEAR(rows.real("equivalent_force_at_reference_N")[i],
+                rows.real("equivalent_force_N")[i] * std::pow(100e-6 / rows.real("granule_diameter_m")[i], 2.0),
+                1e-12 * rows.real("equivalent_force_N")[i]);
   }
   const double expected = std::exp(ln_r) * F_med / std::pow(std::log(2.0), 1.0 / 8);
   std::printf("m = %.4g +- %.3g, F_0 = %.5g +- %.2g N; expected F_0 = r F_med / ln2^(1/8) = %.5g N (r = %.4f, "

@@ -224,6 +224,36 @@ TEST_F(LawFitTest, BadInputsAreRefusedBeforeAnyFeRun) {
                io::InputError);
 }
 
+// The FE contact radius moves from one surface quadrature point to the next
+// (law_fit.cpp): a staircase a_q = Delta floor(a/Delta) under a(h) = sqrt(0.6 R h),
+// Delta = 0.033 R (the coarse mesh's step), 40 load steps to h/R = 0.3. The
+// law's a_L runs through the steps' leading corners: within 7.1 % of a(h) over
+// h/R 0.05-0.3 (one load step's growth at h/R 0.05), where interpolating every
+// sample (the plateaus too) is 13 % off.
+TEST(LawContactRadius, LeavesOutTheFeRadiiThatLagBehindTheContactEdge) {
+  io::FeRun run;
+  run.radius_m = R;
+  run.h_max_over_R = 0.3;
+  const double step = 0.033;
+  for (int k = 1; k <= 40; ++k) {
+    const double x = 0.3 * k / 40;
+    run.h_m.push_back(x * R);
+    run.F_N.push_back(1e-3 * std::pow(x, 1.2));
+    run.a_m.push_back(R * step * std::floor(std::sqrt(0.6 * x) / step));
+    run.phase.push_back(static_cast<int>(io::FePhase::load));
+  }
+  double worst = 0;
+  for (int i = 0; i <= 500; ++i) {
+    const double x = 0.05 + 0.25 * i / 500;
+    worst = std::max(worst, std::abs(fe_contact_radius_over_R({run}, x) / std::sqrt(0.6 * x) - 1));
+  }
+  std::printf("staircase contact radius: worst relative error of a_L %.4f\n", worst);
+  EXPECT_LT(worst, 0.075);
+  // Beyond the deepest kept sample: a ~ h^{1/2} from it, not the jump's slope.
+  const double beyond = fe_contact_radius_over_R({run}, 0.3);
+  EXPECT_LT(std::abs(beyond / std::sqrt(0.6 * 0.3) - 1), 0.075) << beyond;
+}
+
 TEST(UnloadingFit, RecoversResidualApproachAndExponentOfAPowerLawCurve) {
   // F = F_max xi^n with n = 2.2 (not the start value 3/2), h_r = 0.6 h_max, and a = a_max xi^0.4.
   io::FeRun run;

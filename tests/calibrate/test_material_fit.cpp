@@ -94,6 +94,7 @@ TEST(MaterialFit, StopsAtConvergenceWithTheSameResult) {
   MaterialFitOptions ceres_only = options;
   ceres_only.parameter_tolerance = 0;
   ceres_only.cost_tolerance = 0;
+  ceres_only.step_tolerance = 0;
   const auto reference = fit_material(tests, model, ceres_only);
   std::printf("stopped: %s, %d iterations, %d runs; Ceres' tolerances: %s, %d iterations, %d runs\n",
               fit.termination.c_str(), fit.iterations, fit.model_runs, reference.termination.c_str(),
@@ -106,6 +107,68 @@ TEST(MaterialFit, StopsAtConvergenceWithTheSameResult) {
                 reference.parameters[k].value, p.standard_error);
     EXPECT_LT(std::abs(p.value - reference.parameters[k].value), 0.1 * p.standard_error) << p.name;
   }
+}
+
+// Counts the points of every batch the fit sends (a point = one run per
+// test) and spoils the first candidate after the start: its forces doubled,
+// Levenberg-Marquardt must reject that step.
+class RejectFirstCandidate : public PlateTestModel {
+ public:
+  explicit RejectFirstCandidate(std::size_t tests) : tests_(tests) {}
+  std::string name() const override { return "analytic, first candidate spoilt"; }
+  std::vector<PlateCurve> run(const std::vector<PlateRun>& batch) override {
+    points.push_back(batch.size() / tests_);
+    auto curves = analytic_.run(batch);
+    if (points.size() == 2 && points.back() == 1)  // the start's Jacobian, then the first candidate
+      for (auto& c : curves)
+        for (auto* F : {&c.load_F, &c.unload_F})
+          for (double& x : *F) x *= 2;
+    return curves;
+  }
+  std::vector<std::size_t> points;  // per batch
+
+ private:
+  std::size_t tests_;
+  testing::AnalyticPlateModel analytic_;
+};
+
+TEST(MaterialFit, ARejectedStepCostsOnePointNotAJacobian) {
+  // Ceres evaluates a trust-region candidate without Jacobians: the fit must
+  // then run the model at that one point (one run per test diameter; the FE
+  // model shares one run among diameters at equal h_max/R), not the
+  // central-difference batch of 1 + 2 x 3 points. The Jacobian batch follows
+  // only an accepted candidate, so: batches of 7 points = start + accepted
+  // steps + the covariance at the solution; batches of 1 point = candidates
+  // (one per iteration after the start) + the residuals at the solution.
+  const auto tests = synthetic_tests(0.15, 2);
+  RejectFirstCandidate model(tests.size());
+  MaterialFitOptions options;
+  options.verbose = false;
+  J2Material start = truth;  // away from the optimum: the fit has to take steps
+  start.youngs_modulus *= 1.3;
+  start.yield_stress *= 0.8;
+  start.hardening_modulus *= 1.5;
+  const auto fit = fit_material(tests, model, start, options);
+  ASSERT_GE(model.points.size(), 3u);
+  EXPECT_EQ(model.points[0], 7u);  // the start: residuals and Jacobian
+  EXPECT_EQ(model.points[1], 1u);  // the spoilt candidate
+  EXPECT_EQ(model.points[2], 1u) << "the rejected step was followed by a Jacobian batch";
+  EXPECT_GE(fit.rejected_steps, 1);
+  std::size_t jacobian_batches = 0, single_points = 0, runs = 0;
+  for (const std::size_t p : model.points) {
+    EXPECT_TRUE(p == 1 || p == 7) << p << " points in one batch";
+    (p == 7 ? jacobian_batches : single_points) += 1;
+    runs += p * tests.size();
+  }
+  const int accepted = fit.iterations - 1 - fit.rejected_steps;
+  std::printf("%s; %d iterations, %d rejected; batches: %zu of 7 points, %zu of 1; %d runs\n", fit.termination.c_str(),
+              fit.iterations, fit.rejected_steps, jacobian_batches, single_points, fit.model_runs);
+  EXPECT_EQ(jacobian_batches, static_cast<std::size_t>(1 + accepted + 1));
+  EXPECT_EQ(single_points, static_cast<std::size_t>(fit.iterations - 1 + 1));
+  EXPECT_EQ(static_cast<std::size_t>(fit.model_runs), runs);
+  // The spoilt step cost the fit nothing but its one point: it still converges.
+  EXPECT_EQ(fit.termination.rfind("converged: ", 0), 0u) << fit.termination;
+  EXPECT_LT(std::abs(fit.material.youngs_modulus / truth.youngs_modulus - 1), 0.05);
 }
 
 TEST(MaterialFit, ReportsParametersTheDataCannotDetermine) {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # usage: calibrate_bad_input.sh GREENBODY_CALIBRATE SCRATCH_DIR SOURCE_DIR
-# Each bad plate-test file is refused before any FE run: exit 2, the message
+# Each bad plate-test file (and, for `material --fractures` and `all`, each
+# bad fracture file) is refused before any FE run: exit 2, the message
 # names file:line (or the test) and the problem, and --out does not exist
 # afterwards. The good file the bad ones are made from is accepted by the
 # reader (checked with an FE executable that cannot start, so the run fails
@@ -51,6 +52,46 @@ from_good non_monotone_unloading '16s/,6e-7,/,9e-7,/'
 bad_case non_monotone_unloading "non_monotone_unloading.csv:16|increases after"
 head -10 good.csv > too_few_points.csv
 bad_case too_few_points "too_few_points.csv:2|has 9 rows|at least 10"
+
+# Bad fracture files given to `material --fractures` (with the good plate
+# tests): the same checks as `law --fractures`, at material time, before any
+# FE run — file:line, column, the fix, exit 2, nothing in --out.
+fheader='test_id,granule_diameter_m,fracture_force_N,fracture_approach_m'
+good_fractures() { echo "$fheader"; echo "F1,1e-4,0.03,1.2e-5"; echo "F2,9e-5,0.025,1.1e-5"; echo "F3,1.12e-4,0.036,1.3e-5"; }
+good_fractures > fractures_good.csv
+bad_fracture_case() {
+  local name=$1 fragments=$2
+  expect 2 "material --fractures: $name is refused" "$fragments" -- \
+    "$calibrate" material --tests good.csv --fractures "$name.csv" --out "out_$name"
+  if [[ -e "out_$name" ]]; then
+    failed=$((failed + 1))
+    echo "FAIL $name: --out out_$name exists after the input error"
+  else
+    passed=$((passed + 1))
+    echo "ok   $name: nothing in --out"
+  fi
+}
+good_fractures | sed '1s/,fracture_approach_m$//; 2,$s/,[^,]*$//' > fractures_missing_column.csv
+bad_fracture_case fractures_missing_column "fractures_missing_column.csv:1|fracture_approach_m|missing|The header must be"
+good_fractures | sed '3s/,0.025,/,nan,/' > fractures_nan.csv
+bad_fracture_case fractures_nan "fractures_nan.csv:3|fracture_force_N|not allowed|finite number"
+good_fractures | sed '4s/,1.12e-4,/,-1.12e-4,/' > fractures_negative_diameter.csv
+bad_fracture_case fractures_negative_diameter "fractures_negative_diameter.csv:4|granule_diameter_m|out of range"
+good_fractures | sed '2s/,1.2e-5$/,-1.2e-5/' > fractures_negative_approach.csv
+bad_fracture_case fractures_negative_approach "fractures_negative_approach.csv:2|fracture_approach_m|out of range"
+# 3e-5 m on a 100 um granule is h/R = 0.6: past fem's h/R < 0.6 with the run's 2 % margin.
+good_fractures | sed '2s/,1.2e-5$/,3e-5/' > fractures_too_deep.csv
+bad_fracture_case fractures_too_deep "fractures_too_deep.csv:2|fracture_approach_m|h/R = 0.6|beyond what the FE plate run|Fix:"
+good_fractures | head -2 > fractures_one_test.csv
+bad_fracture_case fractures_one_test "fractures_one_test.csv|1 fracture tests|at least 2"
+# The good fracture file is read too: the run gets to the FE start.
+expect 2 "material --fractures: the good file is read, the FE start fails" "1 plate tests|cannot start the FE solver" -- \
+  "$calibrate" material --tests good.csv --fractures fractures_good.csv --set fem.executable=/nonexistent/greenbody-fem \
+  --out out_good_fractures
+# all --fractures checks the file before the material step, the same way.
+expect 2 "all --fractures: a fracture too deep is refused before any step" "fractures_too_deep.csv:2|Fix:" -- \
+  "$calibrate" all --tests good.csv --fractures fractures_too_deep.csv --out out_all_too_deep
+expect 0 "all --fractures: nothing in --out" "" -- bash -c "[ ! -e out_all_too_deep ]"
 
 # The good file passes the reader: the run gets as far as starting the FE
 # solver (which does not exist here), so its message is about that, not the file.

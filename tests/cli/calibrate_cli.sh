@@ -63,24 +63,25 @@ if [[ -n "$fem" ]]; then
     F=$(sed -n 's/.*"pull_off_force_N": *\([-0-9.eE+]*\).*/\1/p' pulloff_fe_$x/summary.json)
     echo "F$x,1e-4,$(awk -v x=$x 'BEGIN{printf "%.17g", x*5e-5}'),$F" >> pulloff_fem.csv
   done
-  # Two bonded runs a factor 3 apart on the coarse mesh: no held-out run. A
-  # held-out run at 0.17 misses the law's pull-off by 12 % (the coarse FE
-  # contact radius moves node by node, 0.033 R); the held-out rows are tested
-  # above on the unbonded law.
-  expect 0 "law --pulloff: inverse FE of greenbody-fem pull-off tests, bonded grid runs, within tolerance" \
-    "inverse FE of 2 pull-off tests|G_b not identifiable|kept from the case|(bonded)|fit within tolerance" -- \
+  # Two bonded runs a factor 3 apart on the coarse mesh and a held-out one at
+  # their midpoint, h_max/R 0.17: its pull-off within the 5 % (1.9 %; 12 %
+  # while the law's a_L followed the FE contact radii that lag behind the
+  # contact edge on its plateaus, calibrate/law/law_fit.cpp).
+  expect 0 "law --pulloff: inverse FE of greenbody-fem pull-off tests, bonded grid + held-out runs, within tolerance" \
+    "inverse FE of 2 pull-off tests|G_b not identifiable|kept from the case|(bonded)|1 held out|fit within tolerance" -- \
     "$calibrate" law --material material.toml --pulloff pulloff_fem.csv --set fem.executable="$fem" \
     --set fem.refinement=coarse --set runs.count=2 --set runs.h_max_over_R_min=0.1 --set runs.h_max_over_R_max=0.3 \
     --set runs.load_steps=10 --set bond.tension_steps=20 --set bond.strength_Pa=1e6 --set bond.energy_J_per_m2=0.2 \
-    --set runs.holdout=false --out law_bond
+    --set runs.holdout=true --out law_bond
   "$calibrate" law --material material.toml --pulloff pulloff_fem.csv --set fem.executable=/nonexistent \
     --set fem.cache="$scratch/law_bond/fe_runs" --set fem.refinement=coarse --set runs.count=2 \
     --set runs.h_max_over_R_min=0.1 --set runs.h_max_over_R_max=0.3 --set runs.load_steps=10 \
-    --set bond.tension_steps=20 --set bond.strength_Pa=1e6 --set bond.energy_J_per_m2=0.2 --set runs.holdout=false \
+    --set bond.tension_steps=20 --set bond.strength_Pa=1e6 --set bond.energy_J_per_m2=0.2 --set runs.holdout=true \
     --out law_bond2 > law_bond.txt 2>&1
   expect 0 "sigma_b recovered within 0.5 % of the value that made the tests" "" -- bash -c \
     "awk -v t=$sigma_true '/law: bond: sigma_b = /{s=\$5; e=(s/t-1); if(e<0)e=-e; print \"sigma_b\", s, \"rel. error\", e; exit !(e<5e-3)}' law_bond.txt"
-  expect 0 "check passes on the bonded law, with a pull_off row per run" "check passed|pull_off" -- \
+  expect 0 "check passes on the bonded law, with a pull_off row per run, the held-out one too" \
+    "check passed|pull_off|holdout_h_max_over_R_0.1736" -- \
     "$calibrate" check law_bond/contact_law.h5
   expect 1 "check --tolerance-pull_off tightens the pull-off rows" "check FAILED" -- \
     "$calibrate" check law_bond/contact_law.h5 --tolerance-pull_off 1e-12

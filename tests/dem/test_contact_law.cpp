@@ -539,6 +539,47 @@ ImpactOutcome oblique_impact(const ContactLaw& law, double v_n, double v_t) {
   return {NAN, NAN};
 }
 
+// The engine's energy balance takes the spring energy a stiffness change adds
+// from detail::SpringRescale::energy_gain; it must be what the law's rescale
+// of the stored spring actually adds, 0.5 |F|^2 / k_t after minus before (no
+// increment, no slip, the spring in the contact plane), for a softer and a
+// stiffer contact under both rules; the dissipative rule never adds any.
+TEST(TangentialRules, SpringRescaleEnergyIsWhatTheLawsRescaleAdds) {
+  // Without a bond (a bonded contact's shear stiffness stays that of the bonded area).
+  const ContactPair unbonded = ContactPair::particles(R, R, mass, mass, 10.0, false);
+  const auto check = [&](const ContactLaw& law, double h_spring, double h_new, bool dissipative) {
+    Probe p{law, unbonded};
+    p.at(0.1 * R);  // the dissipative families: onto their elastic branch
+    p.at(h_spring);
+    p.at(h_spring, 0.001 * R);
+    const Vec3 F_old = p.history.tangential_force;
+    const double k_old = p.history.tangential_stiffness;
+    EXPECT_GT(F_old.norm(), 0.0);
+    EXPECT_FALSE(p.at(h_new, 0.001 * R).sliding);
+    const double k_t = p.history.tangential_stiffness;
+    const double e_old = 0.5 * F_old.squaredNorm() / k_old;
+    const double measured = 0.5 * p.history.tangential_force.squaredNorm() / k_t - e_old;
+    const double predicted =
+        dissipative ? detail::SpringRescale<TangentialRule::dissipative>::energy_gain(F_old.squaredNorm(), k_old, k_t)
+                    : detail::SpringRescale<TangentialRule::liggghts>::energy_gain(F_old.squaredNorm(), k_old, k_t);
+    EXPECT_NEAR(predicted, measured, 1e-12 * e_old) << law.family() << " h " << h_spring / R << " -> " << h_new / R;
+    EXPECT_GT(std::abs(measured), 0.05 * e_old);  // the stiffness did change
+    if (dissipative) EXPECT_LE(predicted, 0.0);
+    return predicted;
+  };
+  EXPECT_GT(check(hertz_law(), 0.02 * R, 0.05 * R, false), 0.0);  // LIGGGHTS: a stiffer contact gains
+  EXPECT_LT(check(hertz_law(), 0.05 * R, 0.02 * R, false), 0.0);
+  const ContactLaw epa = elastic_plastic_law();
+  Probe probe{epa, unbonded};
+  probe.at(0.1 * R);
+  const double h_r = probe.history.unloading.residual_approach;
+  const double lo = h_r + 0.3 * (0.1 * R - h_r), hi = h_r + 0.9 * (0.1 * R - h_r);
+  for (const ContactLaw& law : {epa, tabulated_from(epa)}) {
+    check(law, lo, hi, true);
+    check(law, hi, lo, true);
+  }
+}
+
 TEST(Damping, ObliqueImpactNeverGainsEnergyAndKeepsTheNormalRestitution) {
   ContactLaw hertz = hertz_law(0.5);
   ElasticPlasticAdhesiveParameters no_bond = example_parameters();

@@ -3,6 +3,7 @@
 // the periodic box, the cell list against brute force at a size ratio of 3,
 // contact histories surviving list rebuilds, and the stable-step refusal.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <set>
@@ -152,6 +153,74 @@ TEST(EngineContacts, CellListFindsEveryPairAtSizeRatioThree) {
     for (auto s = lists.second_begin(j); s < lists.second_end(j); ++s, ++transposed)
       EXPECT_EQ(lists.partner(lists.second_entry(s)), j);
   EXPECT_EQ(transposed, lists.pair_entries());
+}
+
+// Every stage of a build runs on the OpenMP team in fixed blocks (cell fill
+// and transposed index by stable counting sorts, row offsets by running sums,
+// rows and history merge per row; contact_lists.cpp): one thread and teams of
+// two and three (uneven blocks, granules in random order, not cell order) give
+// the same rows, the same transposed index (ascending entry under each second
+// body), the same wall rows, and a rebuild after a move carries each pair's and
+// each wall contact's history to it and starts the new candidates afresh.
+TEST(EngineContacts, ListsAndCarriedHistoriesAreTheSameForAnyTeam) {
+  const double L = 32 * R, H = 40 * R, skin = 0.2 * R;
+  Particles p = random_gas(200, L, H, 0.0, 11);
+  for (auto& x : p.position) x.z() *= 0.4;
+  const PeriodicBox box = PeriodicBox::periodic_xy(L, L);
+  const std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.0)};
+  const auto mark = [](std::size_t i, std::size_t j) { return static_cast<double>(1000 * i + j + 1); };
+  Particles moved = p;
+  for (std::size_t i = 0; i < moved.size(); ++i) moved.position[i].z() += 0.3 * R * std::sin(static_cast<double>(i));
+  const int saved = omp_get_max_threads();
+  std::set<std::pair<std::size_t, std::size_t>> first_pairs;
+  const auto build_twice = [&](int threads) {
+    omp_set_num_threads(threads);
+    ContactLists lists;
+    lists.build(p, walls, box, skin, threads > 1);
+    first_pairs.clear();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (auto k = lists.pair_begin(i); k < lists.pair_end(i); ++k) {
+        lists.pair_state(k).h_max = mark(i, lists.partner(k));
+        first_pairs.insert({i, lists.partner(k)});
+      }
+      for (auto q = lists.wall_begin(i); q < lists.wall_end(i); ++q) lists.wall_state(q).h_max = mark(i, 999);
+    }
+    lists.build(moved, walls, box, skin, threads > 1);
+    return lists;
+  };
+  const ContactLists one = build_twice(1);
+  // The carried histories (one thread): a pair listed before has its mark, a new one none.
+  std::size_t carried = 0, fresh = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (auto k = one.pair_begin(i); k < one.pair_end(i); ++k) {
+      const bool before = first_pairs.count({i, one.partner(k)}) > 0;
+      EXPECT_EQ(one.pair_state(k).h_max, before ? mark(i, one.partner(k)) : 0.0) << i << " " << one.partner(k);
+      ++(before ? carried : fresh);
+    }
+  EXPECT_GT(carried, 100u);
+  EXPECT_GE(fresh, 3u);  // 5 with this seed
+  for (std::size_t j = 0; j < p.size(); ++j)
+    for (auto s = one.second_begin(j); s + 1 < one.second_end(j); ++s)
+      EXPECT_LT(one.second_entry(s), one.second_entry(s + 1)) << "the transposed row of " << j << " ascends";
+  EXPECT_GT(one.wall_entries(), 10u);
+  for (const int threads : {2, 3}) {
+    const ContactLists team = build_twice(threads);
+    ASSERT_EQ(team.pair_entries(), one.pair_entries()) << threads << " threads";
+    ASSERT_EQ(team.wall_entries(), one.wall_entries()) << threads << " threads";
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i <= p.size(); ++i) {
+      differ += (&team.pair_begin_ref())[i] != (&one.pair_begin_ref())[i];
+      differ += (&team.second_begin_ref())[i] != (&one.second_begin_ref())[i];
+      differ += (&team.wall_begin_ref())[i] != (&one.wall_begin_ref())[i];
+    }
+    for (std::size_t k = 0; k < one.pair_entries(); ++k)
+      differ += team.partner(k) != one.partner(k) || team.pair_state(k).h_max != one.pair_state(k).h_max ||
+                team.second_entry(k) != one.second_entry(k);
+    for (std::size_t q = 0; q < one.wall_entries(); ++q)
+      differ += team.wall_of(q) != one.wall_of(q) || team.wall_state(q).h_max != one.wall_state(q).h_max;
+    EXPECT_EQ(differ, 0u) << threads << " threads";
+  }
+  omp_set_num_threads(saved);
 }
 
 // A loaded tangential spring is carried through an explicit rebuild unchanged,

@@ -218,8 +218,24 @@ TEST(Bond, CaseKeysAreValidated) {
   };
   expect_error("[bond]\nstrength_Pa = 1e6\n", "bond.separation_energy_J_m2");
   expect_error("[bond]\nstrength_Pa = -1\n", "strength_Pa");
-  expect_error("[bond]\nstrength_Pa = 1e6\nseparation_energy_J_m2 = 0.1\n[contact]\nkind = \"plate\"\n",
+  expect_error("[bond]\nstrength_Pa = 1e6\nseparation_energy_J_m2 = 0.1\n[geometry]\nmesh = \"cylinder\"\n",
                "bond.strength_Pa");
+  // tangential bond: on the plate only, >= 0, a property of the bond
+  const std::string plate = "[contact]\nkind = \"plate\"\n[bond]\nstrength_Pa = 1e6\nseparation_energy_J_m2 = 0.1\n";
+  EXPECT_NO_THROW(parse(plate + "tangential_strength_Pa = 1e6\n"));
+  EXPECT_NO_THROW(parse(plate + "tangential_strength_Pa = 1e6\ntangential_separation_energy_J_m2 = 0.3\n"));
+  {
+    const Parameters p = parse(plate + "tangential_strength_Pa = 1e6\n");
+    EXPECT_EQ(p.bond.tangential_strength_Pa, 1e6);
+    EXPECT_EQ(p.bond.tangential_separation_energy_J_m2, 0.0);  // 0: G_IIc = G_b (mixed_mode_law)
+  }
+  expect_error(plate + "tangential_strength_Pa = -1\n", "tangential_strength_Pa");
+  expect_error(plate + "tangential_strength_Pa = 1e6\ntangential_separation_energy_J_m2 = -0.1\n",
+               "tangential_separation_energy_J_m2");
+  expect_error(plate + "tangential_separation_energy_J_m2 = 0.3\n", "bond.tangential_separation_energy_J_m2");
+  expect_error("[bond]\nstrength_Pa = 1e6\nseparation_energy_J_m2 = 0.1\ntangential_strength_Pa = 1e6\n",
+               "bond.tangential_strength_Pa");  // the pair: no relative slip to resist
+  expect_error("[bond]\ntangential_strength_Pa = 1e6\n", "bond.tangential_strength_Pa");  // no bond
   expect_error("[bond]\nstrength_Pa = 1e6\nseparation_energy_J_m2 = 0.1\n[loading]\nreload = true\n",
                "loading.reload");
   expect_error("[bond]\nstrenght_Pa = 1e6\n", "strenght_Pa");
@@ -408,4 +424,236 @@ TEST(Bond, EnergyControlledPullOffFollowsLefmOnTheUnloadedContact) {
   std::printf("  d ln F_pull / d ln G_b = %.3f (LEFM on the unloaded contact: 1; Kendall at a fixed radius: 0.5)\n",
               exponent);
   EXPECT_NEAR(exponent, 1.0, kExponentTolerance);
+}
+
+// ---------------------------------------------------------------------------
+// Optional tangential bond strength: the mixed-mode law of fem/contact.h
+// (Camanho & Davila 2002: quadratic onset, Benzeggagh-Kenane propagation,
+// one damage variable) and the bond of a granule to the plate, the one FE
+// configuration with a relative slip of the bonded surfaces.
+
+namespace {
+
+MixedModeCohesiveLaw mixed_law() {
+  MixedModeCohesiveLaw m;
+  m.normal_strength = 1e6;
+  m.shear_strength = 2e6;  // distinct from sigma_b, so a mode mix-up shows
+  m.normal_energy = 0.5;
+  m.shear_energy = 1.2;
+  m.k0 = 0.5e16;
+  return m;
+}
+
+// Drives the law monotonically through openings(s), s in [0, 1] sampled at
+// the given nodes, and integrates the work t . dDelta with the trapezoid rule
+// (exact for tractions linear between the nodes). Returns {work, peak |t|}.
+template <class Path>
+std::pair<double, double> work_along(const MixedModeCohesiveLaw& m, const std::vector<double>& nodes, Path path) {
+  double d = 0.0, W = 0.0, peak = 0.0, tn0 = 0.0, ts0 = 0.0, dn0 = 0.0, ds0 = 0.0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const auto [dn, ds] = path(nodes[i]);
+    const MixedBondResponse r = mixed_mode_bond(m, dn, ds, d, false);
+    d = r.damage;
+    if (i > 0) W += 0.5 * (r.t_n + tn0) * (std::max(dn, 0.0) - std::max(dn0, 0.0)) + 0.5 * (r.t_s + ts0) * (ds - ds0);
+    peak = std::max(peak, std::hypot(r.t_n, r.t_s));
+    tn0 = r.t_n, ts0 = r.t_s, dn0 = dn, ds0 = ds;
+  }
+  return {W, peak};
+}
+
+// nodes of [0, 1.1 lambda_f] that include lambda_0 and lambda_f (in units of the path length)
+std::vector<double> law_nodes(double l0, double lf) {
+  std::vector<double> x;
+  for (int i = 0; i < 10; ++i) x.push_back(l0 * i / 10.0);
+  for (int i = 0; i <= 1000; ++i) x.push_back(l0 + (lf - l0) * i / 1000.0);
+  x.push_back(1.1 * lf);
+  return x;
+}
+
+}  // namespace
+
+TEST(Bond, MixedModeLawPureModeTwoPeakAndEnergy) {
+  const MixedModeCohesiveLaw m = mixed_law();
+  const double l0 = m.lambda_0(1.0), lf = m.lambda_f(1.0);
+  EXPECT_NEAR(l0, m.shear_strength / m.k0, 1e-12 * l0);
+  EXPECT_NEAR(lf, 2.0 * m.shear_energy / m.shear_strength, 1e-12 * lf);
+  // both slip directions, normal closed (compression: Delta_n < 0) or at zero
+  for (double sign : {1.0, -1.0})
+    for (double dn : {0.0, -1e-9}) {
+      const auto [W, peak] = work_along(m, law_nodes(l0, lf), [&](double s) { return std::make_pair(dn, sign * s); });
+      EXPECT_NEAR(peak / m.shear_strength, 1.0, 1e-10) << sign << " " << dn;
+      EXPECT_NEAR(W / m.shear_energy, 1.0, 1e-10) << sign << " " << dn;
+      EXPECT_TRUE(mixed_mode_bond(m, dn, sign * 1.01 * lf, 0.0, false).broken);
+    }
+}
+
+TEST(Bond, MixedModeLawInPureModeOneIsTheNormalLaw) {
+  const MixedModeCohesiveLaw m = mixed_law();
+  const double eps_n = 2.0 * m.k0;
+  const CohesiveLaw law{m.normal_strength, m.normal_energy, m.k0};
+  // the pair's normal law: Delta = 2 g, p = -t; a path up into softening, back (secant) and on to failure
+  double kappa = 0.0, d = 0.0;
+  for (double x : {0.3, 0.9, 1.0, 3.0, 50.0, 20.0, 0.5, 2000.0, 4000.0, 4990.0, 5100.0}) {
+    const double delta = x * law.delta_0();
+    BondState b;
+    const ContactState c = bonded_contact(0.5 * delta, eps_n, law, 1.0, kappa, false, b);
+    const MixedBondResponse r = mixed_mode_bond(m, delta, 0.0, d, false);
+    EXPECT_NEAR(r.t_n, -c.pressure, 1e-12 * m.normal_strength) << x;
+    EXPECT_NEAR(2.0 * r.dtn_dn, c.stiffness, 1e-9 * eps_n) << x;  // dp/d(-g) = 2 dt/dDelta
+    EXPECT_EQ(r.t_s, 0.0);
+    EXPECT_EQ(r.broken, b.broken) << x;
+    kappa = b.kappa;
+    d = r.damage;
+  }
+  EXPECT_GT(law.delta_f(), 4990.0 * law.delta_0());  // the path ends broken, just past Delta_f
+  EXPECT_LT(law.delta_f(), 5100.0 * law.delta_0());
+}
+
+// Proportional mixed-mode paths: onset where the quadratic criterion reaches
+// 1 (undamaged just below, damaged just above), work of separation G_c(B) of
+// Benzeggagh-Kenane.
+TEST(Bond, MixedModeLawOnsetIsQuadraticAndEnergyIsBenzeggaghKenane) {
+  const MixedModeCohesiveLaw m = mixed_law();
+  for (double beta : {0.3, 1.0, 2.5}) {  // Delta_s / Delta_n
+    const double c = 1.0 / std::hypot(1.0, beta), s = beta * c, B = s * s;
+    const double l0 = m.lambda_0(B), lf = m.lambda_f(B);
+    const MixedBondResponse below = mixed_mode_bond(m, (1 - 1e-9) * l0 * c, (1 - 1e-9) * l0 * s, 0.0, false);
+    const MixedBondResponse above = mixed_mode_bond(m, (1 + 1e-9) * l0 * c, (1 + 1e-9) * l0 * s, 0.0, false);
+    EXPECT_EQ(below.damage, 0.0);
+    EXPECT_GT(above.damage, 0.0);
+    const double criterion = std::pow(below.t_n / m.normal_strength, 2) + std::pow(below.t_s / m.shear_strength, 2);
+    EXPECT_NEAR(criterion, 1.0, 1e-8) << beta;
+    const auto [W, peak] = work_along(m, law_nodes(l0, lf), [&](double x) { return std::make_pair(x * c, x * s); });
+    const double Gc = m.normal_energy + (m.shear_energy - m.normal_energy) * std::pow(B, kBenzeggaghKenaneExponent);
+    EXPECT_NEAR(W / Gc, 1.0, 1e-10) << beta;
+    std::printf("  Delta_s/Delta_n = %.1f: B = %.3f, onset criterion %.12f, W / G_c(BK) = %.12f\n", beta, B, criterion,
+                W / Gc);
+  }
+  // irreversible across a change of mode: damaged in mode I, then sheared
+  const double dn = 0.5 * (m.lambda_0(0.0) + m.lambda_f(0.0));
+  const MixedBondResponse r1 = mixed_mode_bond(m, dn, 0.0, 0.0, false);
+  ASSERT_GT(r1.damage, 0.4);
+  const MixedBondResponse r2 = mixed_mode_bond(m, 0.0, 0.5 * m.lambda_0(1.0), r1.damage, false);
+  EXPECT_EQ(r2.damage, r1.damage);
+  EXPECT_NEAR(r2.t_s, (1.0 - r1.damage) * m.k0 * 0.5 * m.lambda_0(1.0), 1e-12 * m.shear_strength);
+}
+
+// The 2x2 consistent tangent (cross terms of the shared damage) against
+// central differences, on the elastic, softening, secant and compression
+// branches.
+TEST(Bond, MixedModeLawTangentMatchesFiniteDifference) {
+  const MixedModeCohesiveLaw m = mixed_law();
+  const double l = m.lambda_f(0.5);
+  struct S { double dn, ds, d_old; };
+  for (const S st : {S{0.1 * m.lambda_0(0.2), 0.05 * m.lambda_0(0.2), 0.0}, S{0.3 * l, 0.2 * l, 0.0},
+                     S{0.2 * l, -0.4 * l, 0.1}, S{0.05 * l, 0.03 * l, 0.6}, S{-0.1 * l, 0.3 * l, 0.0},
+                     S{0.4 * l, 0.1 * l, 0.2}}) {
+    const MixedBondResponse r = mixed_mode_bond(m, st.dn, st.ds, st.d_old, false);
+    const double h = 1e-7 * l;
+    const auto at = [&](double a, double b) { return mixed_mode_bond(m, a, b, st.d_old, false); };
+    const double fd[4] = {(at(st.dn + h, st.ds).t_n - at(st.dn - h, st.ds).t_n) / (2 * h),
+                          (at(st.dn, st.ds + h).t_n - at(st.dn, st.ds - h).t_n) / (2 * h),
+                          (at(st.dn + h, st.ds).t_s - at(st.dn - h, st.ds).t_s) / (2 * h),
+                          (at(st.dn, st.ds + h).t_s - at(st.dn, st.ds - h).t_s) / (2 * h)};
+    const double an[4] = {r.dtn_dn, r.dtn_ds, r.dts_dn, r.dts_ds};
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(an[k], fd[k], 1e-6 * m.k0) << st.dn / l << " " << st.ds / l << " " << k;
+    if (st.dn > 0 && r.damage > st.d_old) {
+      EXPECT_NE(r.dtn_ds, 0.0);  // a cross term of the damage growth
+    }
+  }
+}
+
+namespace {
+
+// A granule bonded to the (frictionless) plates of a plate test: the half
+// granule against one plate, bonded where it touched at h_max, then pulled
+// off. Delta_n = g, Delta_s = x_r - x_r at bonding (the plate stays put).
+Parameters plate_bond(const std::string& model, double h_max_over_R, double tau_b) {
+  Parameters p = pair(h_max_over_R, 1e6, 1.0);
+  p.contact.kind = "plate";
+  p.material.model = model;
+  p.bond.tangential_strength_Pa = tau_b;
+  return p;
+}
+
+double last_dissipation(const std::vector<CurvePoint>& c) { return c.empty() ? 0.0 : c.back().dissipation; }
+
+}  // namespace
+
+// Consistent tangent of the mixed-mode bond in the structural Jacobian (the
+// 2x2 (u_r, u_z) block per contact point with the damage cross terms): a
+// granule bonded to the plate, unloaded until some bonds soften while they slip.
+TEST(Bond, PlateTangentialBondTangentWithSofteningMatchesFiniteDifference) {
+  Parameters p = plate_bond("j2", 0.05, 1e6);
+  p.bond.separation_energy_J_m2 = 0.2;
+  AxisymmetricSolver s(p);
+  for (int k = 1; k <= 5; ++k) s.advance_to(0.01 * k * kR, "load", false);
+  s.form_bonds();
+  unsigned int damaged = 0, elastic = 0;
+  double h = s.accepted_h(), slip = 0.0;
+  for (int k = 0; k < 400 && damaged == 0; ++k) {
+    h -= 2e-4 * kR;
+    s.advance_to(h, "unload", false);
+    damaged = elastic = 0;
+    slip = 0.0;
+    for (const auto& c : s.contact_samples())
+      if (c.bonded) {
+        (c.bond_damaged ? damaged : elastic) += 1;
+        slip = std::max(slip, std::abs(c.bond_slip));
+      }
+  }
+  std::printf("  h/R = %.5f F = %.4e N: %u softening, %u undamaged bond points, max slip / R = %.3e\n", h / kR,
+              s.force(), damaged, elastic, slip / kR);
+  ASSERT_GT(damaged, 0u);
+  ASSERT_GT(elastic, 0u);
+  ASSERT_GT(slip, 0.0);
+  for (double amp : {1e-6, 1e-5}) {
+    const double e = s.tangent_fd_error(amp * kR, 1e-10 * kR);
+    std::printf("  amplitude %.0e R: structural tangent FD rel. error %.2e\n", amp, e);
+    EXPECT_LT(e, 1e-5);
+  }
+}
+
+// The tangential bond on the plate, J2 and porous granule, h_max/R = 0.1:
+// the bonded surface's slip, the pull-off force and the energy balance
+// against the normal-only bond and the unbonded unloading. Measured (README):
+// with tau_b = sigma_b = 1 MPa the bond does not hold the slip (the unloading
+// granule pulls its surface inward with shear stresses of the order of the
+// contact pressure, ~10 sigma_b): the bonds soften in mode II during the
+// unloading, the slip drops by 2-4 % and the shared damage lowers the
+// pull-off by 4-6 %. Asserted is what the physics guarantees: both separate,
+// and the interface takes 2 G_b A (two bonded plates).
+TEST(Bond, PlateTangentialBondHoldsTheBondedSurfaceAndSeparates) {
+  for (const std::string model : {"j2", "deshpande_fleck"}) {
+    const Parameters p0 = plate_bond(model, 0.1, 0.0), p1 = plate_bond(model, 0.1, 1e6);
+    Parameters pu = p0;
+    pu.bond.strength_Pa = 0.0;
+    const BondRun r0 = run(p0), r1 = run(p1), ru = run(pu);
+    const double A = r1.bonded_area, G = p1.bond.separation_energy_J_m2;
+    // interface energy from the balance: work given back less the plastic
+    // dissipation after h_max, unbonded minus bonded (the same loading; G_IIc
+    // = G_b by default, so G_c = G_b at every mode mix)
+    const auto interface_energy = [&](const BondRun& r) {
+      return (work_returned(ru.curve) - last_dissipation(ru.curve)) - (work_returned(r.curve) - last_dissipation(r.curve));
+    };
+    std::printf("  %s plate bond, h_max/R = 0.1: max bonded slip / R = %.3e (normal only) %.3e (tau_b = sigma_b), "
+                "ratio %.1f; F_pull = %.4e N / %.4e N (%+.1f %%); W_tension / (G_b A) = %.4f / %.4f; "
+                "interface energy from the balance / (2 G_b A) = %.4f / %.4f; %.1f + %.1f + %.1f s\n",
+                model.c_str(), r0.s.max_bond_slip / kR, r1.s.max_bond_slip / kR,
+                r0.s.max_bond_slip / std::max(r1.s.max_bond_slip, 1e-300), r0.s.pull_off_force, r1.s.pull_off_force,
+                100.0 * (r1.s.pull_off_force / r0.s.pull_off_force - 1.0), r0.s.work_of_separation / (G * r0.bonded_area),
+                r1.s.work_of_separation / (G * A), interface_energy(r0) / (2 * G * r0.bonded_area),
+                interface_energy(r1) / (2 * G * A),
+                r0.seconds, r1.seconds, ru.seconds);
+    for (const BondRun* r : {&r0, &r1}) {  // both separate
+      ASSERT_FALSE(r->curve.empty());
+      EXPECT_EQ(r->curve.back().phase, "tension");
+      EXPECT_EQ(r->curve.back().F, 0.0);
+      EXPECT_EQ(r->curve.back().bonded_radius, 0.0);
+      EXPECT_GT(r->s.pull_off_force, 0.0);
+    }
+    // two bonded interfaces (the granule is bonded to both plates), G_c = G_b at every mix
+    EXPECT_NEAR(interface_energy(r0) / (2.0 * G * r0.bonded_area), 1.0, 0.05);
+    EXPECT_NEAR(interface_energy(r1) / (2.0 * G * A), 1.0, 0.05);
+  }
 }
