@@ -23,10 +23,12 @@ good_rows() {
 }
 { echo "$header"; good_rows A; } > good.csv
 
-# bad_case NAME "expected fragments": NAME.csv was written just before.
-bad_case() {
-  local name=$1 fragments=$2
-  expect 2 "material: $name is refused" "$fragments" -- "$calibrate" material --tests "$name.csv" --out "out_$name"
+# refused NAME "what" "expected fragments" ARGS...: `calibrate ARGS --out
+# out_NAME` exits 2 naming the fragments and leaves no out_NAME.
+refused() {
+  local name=$1 what=$2 fragments=$3
+  shift 3
+  expect 2 "$what: $name is refused" "$fragments" -- "$calibrate" "$@" --out "out_$name"
   if [[ -e "out_$name" ]]; then
     failed=$((failed + 1))
     echo "FAIL $name: --out out_$name exists after the input error"
@@ -35,6 +37,8 @@ bad_case() {
     echo "ok   $name: nothing in --out"
   fi
 }
+# bad_case NAME "expected fragments": NAME.csv was written just before.
+bad_case() { refused "$1" material "$2" material --tests "$1.csv"; }
 # from_good NAME SED-SCRIPT: the good file with one line edited.
 from_good() { sed "$2" good.csv > "$1.csv"; }
 
@@ -59,18 +63,7 @@ bad_case too_few_points "too_few_points.csv:2|has 9 rows|at least 10"
 fheader='test_id,granule_diameter_m,fracture_force_N,fracture_approach_m'
 good_fractures() { echo "$fheader"; echo "F1,1e-4,0.03,1.2e-5"; echo "F2,9e-5,0.025,1.1e-5"; echo "F3,1.12e-4,0.036,1.3e-5"; }
 good_fractures > fractures_good.csv
-bad_fracture_case() {
-  local name=$1 fragments=$2
-  expect 2 "material --fractures: $name is refused" "$fragments" -- \
-    "$calibrate" material --tests good.csv --fractures "$name.csv" --out "out_$name"
-  if [[ -e "out_$name" ]]; then
-    failed=$((failed + 1))
-    echo "FAIL $name: --out out_$name exists after the input error"
-  else
-    passed=$((passed + 1))
-    echo "ok   $name: nothing in --out"
-  fi
-}
+bad_fracture_case() { refused "$1" "material --fractures" "$2" material --tests good.csv --fractures "$1.csv"; }
 good_fractures | sed '1s/,fracture_approach_m$//; 2,$s/,[^,]*$//' > fractures_missing_column.csv
 bad_fracture_case fractures_missing_column "fractures_missing_column.csv:1|fracture_approach_m|missing|The header must be"
 good_fractures | sed '3s/,0.025,/,nan,/' > fractures_nan.csv
