@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "calibrate/cli/fem_options.h"
 #include "common/csv.h"
@@ -142,8 +143,34 @@ FractureThreshold fit_fracture_threshold(const std::vector<FractureTest>& tests,
               who.c_str(), dem::fracture_criterion_name, w.modulus, w.modulus_se, w.scale, w.scale_se,
               s.reference_diameter, f.weibull.size_exponent(), w.samples,
               w.samples < 10 ? " (few tests: m is biased high and uncertain)" : "");
+  const double relative_se = modulus_relative_standard_error(w);
+  if (relative_se > max_identifiable_modulus_relative_se)
+    std::printf("%s: WARNING: fracture: the Weibull modulus is not identifiable from these %d tests: SE/m = %.2f > "
+                "%.2f (m = %.3g +- %.2g); stored with /fracture modulus_identifiable = 0, the DEM uses the scale "
+                "F_0 but not m unless the crush case sets fracture.weibull_modulus or "
+                "fracture.accept_unidentifiable_modulus = true; more fracture tests determine it (SE/m ~ 0.78/sqrt(n))\n",
+                who.c_str(), w.samples, relative_se, max_identifiable_modulus_relative_se, w.modulus, w.modulus_se);
   std::fflush(stdout);
   return f;
+}
+
+double modulus_relative_standard_error(const WeibullFit& w) {
+  if (!(w.modulus > 0) || !std::isfinite(w.modulus_se)) return std::numeric_limits<double>::infinity();
+  return w.modulus_se / w.modulus;
+}
+
+io::FractureModel fracture_model(const FractureThreshold& f) {
+  const WeibullFit& w = f.weibull.fit;
+  io::FractureModel m;
+  m.criterion = dem::fracture_criterion_name;
+  m.weibull_modulus = w.modulus;
+  m.scale = w.scale;
+  m.scale_units = "N";
+  m.reference_diameter_m = f.reference_diameter;
+  m.size_exponent = f.weibull.size_exponent();
+  m.modulus_relative_standard_error = modulus_relative_standard_error(w);
+  m.modulus_identifiable = m.modulus_relative_standard_error <= max_identifiable_modulus_relative_se;
+  return m;
 }
 
 void write_fracture_criterion(const io::OutputDir& out, const FractureThreshold& f) {
@@ -177,6 +204,10 @@ std::string fracture_toml(const FractureThreshold& f, const std::string& source)
          "scale_N = " + toml_number(w.scale) + "                # F_0 at D_ref\n"
          "scale_standard_error_N = " + toml_number(w.scale_se) + "\n"
          "covariance_modulus_scale_N = " + toml_number(w.covariance) + "\n"
+         "modulus_relative_standard_error = " + toml_number(modulus_relative_standard_error(w)) + "\n"
+         "modulus_identifiable = " + (fracture_model(f).modulus_identifiable ? "true" : "false") +
+         "        # SE/m <= " + toml_number(max_identifiable_modulus_relative_se) +
+         "; false: the DEM takes F_0, not m, unless asked (fracture.accept_unidentifiable_modulus)\n"
          "reference_diameter_m = " + toml_number(f.reference_diameter) + "\n"
          "size_exponent = " + toml_number(f.weibull.size_exponent()) + "           # k = " +
          (w.volume_scaling ? "2 - 3/m (volume scaling)" : "2 (no volume scaling)") + "\n"

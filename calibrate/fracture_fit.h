@@ -19,6 +19,7 @@
 #include "calibrate/law/granule_strength.h"
 #include "common/atomic_file.h"
 #include "common/case_file.h"
+#include "common/law_file.h"
 
 namespace greenbody::calibrate {
 
@@ -60,6 +61,23 @@ struct FractureThreshold {
   // fitted size law; Weibull(m, F_0) distributed if the law holds (the probability plot's abscissa).
   double at_reference(std::size_t i) const;
 };
+
+// Above this relative standard error SE(m)/m the fracture tests do not
+// determine the Weibull modulus. Why 0.3: the MLE's asymptotic SE is
+// ~0.78 m / sqrt(n) (Fisher information of the Weibull shape, sqrt(6)/pi =
+// 0.78), so SE/m <= 0.3 needs n >= ~7 tests, and then the ~95 % interval
+// m (1 +- 0.6) still separates a brittle scatter (m ~ 5) from a narrow one
+// (m ~ 20); above it the interval spans both (the bundled 3 tests: m = 39 +- 19,
+// true 8) and, the MLE being biased high for few tests (Thoman, Bain & Antle
+// 1969), the DEM would draw nearly equal thresholds. (ASTM C1239 asks for
+// >= 30 specimens to estimate m.)
+inline constexpr double max_identifiable_modulus_relative_se = 0.3;
+
+// SE(m)/m of the fit (+inf when the SE is infinite or m <= 0).
+double modulus_relative_standard_error(const WeibullFit& w);
+// contact_law.h5 /fracture of the threshold: the DEM's criterion, the Weibull
+// modulus and scale, size law, and whether the modulus is identifiable.
+io::FractureModel fracture_model(const FractureThreshold& f);
 
 // The FE plate jobs of the tests (fem --set overrides, one per distinct diameter).
 std::vector<std::vector<std::string>> fracture_plate_jobs(const std::vector<FractureTest>& tests,

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <stdexcept>
 
 #include "calibrate/law/bond_fit.h"
+#include "calibrate/law/law_fit.h"
 #include "common/errors.h"
 #include "dem/law/contact_law.h"
 #include "dem/law/law_tester.h"
@@ -26,6 +29,19 @@ const std::vector<std::string>& check_branches() {
     return n;
   }();
   return names;
+}
+
+double builtin_tolerance(const std::string& branch) {
+  // Issue 5, "Done when": load < 2 % of the force range, unloading < 3 %,
+  // residual approach < 3 % of h_max, pull-off < 5 %; reload, tension and the
+  // tangential stiffness keep the limits `law` has always written (the last
+  // one: the coarse mesh's contact radius moves node by node, 0.033 R).
+  static const std::map<std::string, double> limits = {
+      {"load", 0.02},  {"unload", 0.03},          {"reload", 0.03},          {"tension", 0.05},
+      {residual_approach_branch, 0.03}, {pull_off_branch, 0.05}, {tangential_stiffness_branch, 0.10}};
+  const auto it = limits.find(branch);
+  if (it == limits.end()) throw std::logic_error("builtin_tolerance: no built-in limit for branch '" + branch + "'");
+  return it->second;
 }
 
 namespace {
@@ -102,6 +118,11 @@ double CheckReport::worst(const std::string& branch, bool held_out) const {
 std::string CheckReport::table() const {
   std::string out;
   char line[200];
+  if (!limits.empty()) out += "limits per branch:\n";
+  for (const auto& l : limits) {
+    std::snprintf(line, sizeof line, "  %-25s %9.3e   %s\n", l.branch.c_str(), l.tolerance, l.source.c_str());
+    out += line;
+  }
   for (const bool held_out : {false, true}) {
     const bool any = std::any_of(rows.begin(), rows.end(), [&](const BranchResidual& r) { return r.held_out == held_out; });
     if (!any) continue;
@@ -109,8 +130,9 @@ std::string CheckReport::table() const {
     out += "run                          branch                samples   rms/F_max   tolerance   result\n";
     for (const auto& r : rows) {
       if (r.held_out != held_out) continue;
-      std::snprintf(line, sizeof line, "%-28s %-20s %7d   %9.3e   %9.3e   %s\n", r.run.c_str(), r.branch.c_str(),
-                    r.samples, r.rms, r.tolerance, r.samples == 0 ? "-" : (r.passed() ? "ok" : "FAIL"));
+      const std::string samples = std::to_string(r.samples) + (r.candidates > 0 ? "/" + std::to_string(r.candidates) : "");
+      std::snprintf(line, sizeof line, "%-28s %-20s %7s   %9.3e   %9.3e   %s\n", r.run.c_str(), r.branch.c_str(),
+                    samples.c_str(), r.rms, r.tolerance, r.samples == 0 ? "-" : (r.passed() ? "ok" : "FAIL"));
       out += line;
     }
   }
@@ -134,12 +156,27 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
   for (const auto& [branch, value] : override_tolerance)
     if (std::find(all.begin(), all.end(), branch) == all.end())
       throw io::InputError("unknown tolerance branch '" + branch + "': the branches are " + branch_list());
-  // The override, else /fit/tolerance, else NaN (the branch is not checked
-  // where it has no tolerance: residual_approach and pull_off of older files).
+  // The override, else the built-in limit, or the file's /fit/tolerance where
+  // it is tighter: the file's own numbers never loosen its check (a doctored
+  // file with /fit/tolerance = 10 would pass anything), and a branch missing
+  // from /fit/tolerance is checked at the built-in limit, not skipped.
+  CheckReport report;
   const auto tolerance_of = [&](const std::string& branch) {
-    if (const auto it = override_tolerance.find(branch); it != override_tolerance.end()) return it->second;
+    BranchLimit l{branch, builtin_tolerance(branch), "built-in"};
     const auto it = std::find(file.fit.branches.begin(), file.fit.branches.end(), branch);
-    return it != file.fit.branches.end() ? file.fit.tolerance[it - file.fit.branches.begin()] : NAN;
+    const double asked = it != file.fit.branches.end() && static_cast<std::size_t>(it - file.fit.branches.begin()) <
+                                                               file.fit.tolerance.size()
+                             ? file.fit.tolerance[it - file.fit.branches.begin()]
+                             : NAN;
+    if (const auto o = override_tolerance.find(branch); o != override_tolerance.end())
+      l = {branch, o->second, "--tolerance"};
+    else if (asked < l.tolerance)
+      l = {branch, asked, "file /fit/tolerance (tighter than the built-in " + format_tolerance(l.tolerance) + ")"};
+    else if (asked > l.tolerance)
+      l.source = "built-in (file asks " + format_tolerance(asked) + ", checked at " + format_tolerance(l.tolerance) +
+                 ": a file cannot loosen its own check; use --tolerance)";
+    report.limits.push_back(l);
+    return l.tolerance;
   };
   const auto& names = law_branches();
   std::vector<double> tolerance;
@@ -149,7 +186,6 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
   const double pull_off_tolerance = tolerance_of(pull_off_branch);
   const double kt_tolerance = tolerance_of(tangential_stiffness_branch);
 
-  CheckReport report;
   for (const auto& [name, run] : file.fe_runs) {
     const auto records = drive(law, run);
     double F_max = 0;
@@ -177,16 +213,30 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
       report.rows.push_back(r);
     }
     // Tangential stiffness: the DEM's Mindlin k_t = 8 G* a (contact_law.h),
-    // G* from the tables' E and nu (the fitted material), against 8 G* a_FE
-    // on the FE's compressive samples. G* cancels: this is the law's contact
-    // radius against the FE's; the Mindlin form itself the normal-only FE
-    // pair cannot test (calibrate/README.md).
+    // G* from the tables' E and nu (the fitted material), against 8 G* a_FE.
+    // G* cancels: this is the law's contact radius against the FE's; the
+    // Mindlin form itself the normal-only FE pair cannot test
+    // (calibrate/README.md). Only where the FE radius is the contact edge:
+    // fem's radius moves one surface quadrature point at a time and sits
+    // still in between (coarse mesh: steps of 0.04-0.065 R), so its plateau
+    // samples lag the continuum edge by up to a step, and with a_max only 1-3
+    // steps they alone gave an RMS of ~ step/sqrt(3) of a_max (0.10-0.14 at
+    // the shallowest runs) that says nothing about the law. The samples are
+    // the ones a_L is fitted through (fe_contact_edge_samples, law_fit.h: the
+    // first sample of each step on loading, the last on unloading);
+    // `samples` prints used/compressive.
     if (!std::isnan(kt_tolerance)) {
       double a_max = 0, sum_a = 0;
-      int n_a = 0;
-      for (std::size_t i = 0; i < run.h_m.size(); ++i) a_max = std::max(a_max, run.a_m[i]);
-      for (std::size_t i = 0; i < run.h_m.size() && a_max > 0; ++i) {
-        if (run.phase[i] == static_cast<int>(io::FePhase::tension) || !(run.F_N[i] > 0)) continue;
+      int n_a = 0, compressive = 0;
+      for (std::size_t i = 0; i < run.h_m.size(); ++i) {
+        a_max = std::max(a_max, run.a_m[i]);
+        compressive += run.phase[i] != static_cast<int>(io::FePhase::tension) && run.F_N[i] > 0;
+      }
+      std::vector<std::size_t> edge;
+      for (const auto phase : {io::FePhase::load, io::FePhase::unload, io::FePhase::reload})
+        for (const std::size_t i : fe_contact_edge_samples(run, phase)) edge.push_back(i);
+      for (const std::size_t i : edge) {
+        if (!(run.F_N[i] > 0) || !(a_max > 0)) continue;  // compressive samples only
         const double d = records[i].response.contact_radius - run.a_m[i];
         sum_a += d * d;
         ++n_a;
@@ -197,6 +247,7 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
         r.held_out = run.held_out();
         r.branch = tangential_stiffness_branch;
         r.samples = n_a;
+        r.candidates = compressive;
         r.rms = std::sqrt(sum_a / n_a) / a_max;
         r.tolerance = kt_tolerance;
         report.rows.push_back(r);

@@ -69,31 +69,35 @@ int main(int argc, char** argv) {
   material->add_option("--fractures", fractures_file,
                        "fracture tests CSV: the Weibull fracture threshold at the fitted material (inputs.fractures)");
 
-  // law and all share the inputs of the law step.
-  const auto add_law_inputs = [&](CLI::App& sub, cli::CaseOptions& options) {
-    sub.add_option("--case", options.case_file, "case file (same as the positional argument)");
-    sub.add_option("--pulloff", pulloff_file, "pull-off tests CSV: identifies the bond strength (inputs.pulloff)");
-    sub.add_option("--fractures", fractures_file, "fracture tests CSV: the Weibull fracture threshold (inputs.fractures)");
+  // law and all: case commands with their own input file (first in --help) and
+  // the inputs of the law step.
+  const auto add_law_command = [&](const std::string& name, const std::string& description,
+                                   cli::CaseOptions& options, const config::Schema& schema,
+                                   const std::string& own_flag, std::string& own_file, const std::string& own_help) {
+    auto* sub = cli::add_case_command(app, name, description, options, schema);
+    sub->add_option(own_flag, own_file, own_help);
+    sub->add_option("--case", options.case_file, "case file (same as the positional argument)");
+    sub->add_option("--pulloff", pulloff_file, "pull-off tests CSV: identifies the bond strength (inputs.pulloff)");
+    sub->add_option("--fractures", fractures_file, "fracture tests CSV: the Weibull fracture threshold (inputs.fractures)");
+    return sub;
   };
   const config::Schema law_schema = calibrate::law_schema();
   cli::CaseOptions law_options;
-  auto* law = cli::add_case_command(app, "law", "Fit the tabulated contact law to FE granule-pair runs over a grid of "
-                                    "h_max/R (with the bond strength and the fracture threshold when their tests are "
-                                    "given); writes contact_law.h5 and law_fit_curves.csv", law_options, law_schema);
-  law->add_option("--material", material_file, "material.toml of `greenbody-calibrate material` (inputs.material)");
-  add_law_inputs(*law, law_options);
+  auto* law = add_law_command("law", "Fit the tabulated contact law to FE granule-pair runs over a grid of h_max/R "
+                              "(with the bond strength and the fracture threshold when their tests are given); writes "
+                              "contact_law.h5 and law_fit_curves.csv", law_options, law_schema, "--material",
+                              material_file, "material.toml of `greenbody-calibrate material` (inputs.material)");
 
   const config::Schema all_schema = calibrate::all_schema();
   cli::CaseOptions all_options;
-  auto* all = cli::add_case_command(app, "all", "material, then law, into OUT/material and OUT/law; resumable (FE "
-                                    "runs are cached by their inputs in OUT/fe_runs, a finished step with unchanged "
-                                    "inputs is skipped)", all_options, all_schema);
-  all->add_option("--tests", tests_file, "plate tests CSV (tests.plate_tests)");
-  add_law_inputs(*all, all_options);
+  auto* all = add_law_command("all", "material, then law, into OUT/material and OUT/law; resumable (FE runs are "
+                              "cached by their inputs in OUT/fe_runs, a finished step with unchanged inputs is "
+                              "skipped)", all_options, all_schema, "--tests", tests_file,
+                              "plate tests CSV (tests.plate_tests)");
 
   std::filesystem::path law_file;
   // A tolerance per check branch, --tolerance-<branch> X or --tolerance <branch>=X
-  // (default: the file's /fit/tolerance, which `law` takes from its [tolerance] table).
+  // (default: calibrate::builtin_tolerance, or the file's /fit/tolerance where tighter).
   std::map<std::string, double> tolerance;
   std::vector<std::string> tolerance_pairs;
   auto* check = app.add_subcommand("check", "Re-evaluate the stored law against the stored FE curves (fitted and "
@@ -106,8 +110,9 @@ int main(int argc, char** argv) {
     for (const auto& k : tolerance_table->keys)
       if (k.name == branch) law_default = std::get<double>(k.default_value), meaning = k.doc;
     check->add_option_function<double>("--tolerance-" + branch, [&tolerance, branch](double x) { tolerance[branch] = x; },
-                                       "largest acceptable " + meaning + " (default: /fit/tolerance of the file; "
-                                       "`law` writes " + calibrate::format_tolerance(law_default) + ")")
+                                       "largest acceptable " + meaning + " (default: the built-in limit, which "
+                                       "`law` writes " + calibrate::format_tolerance(law_default) + "; the file's "
+                                       "/fit/tolerance only where tighter)")
         ->check(CLI::PositiveNumber);
   }
   check->add_option("--tolerance", tolerance_pairs, "BRANCH=X: the same, by branch name (repeatable)")
@@ -123,24 +128,16 @@ int main(int argc, char** argv) {
       if (!fractures_file.empty()) options.overrides.push_back("inputs.fractures=" + quoted_absolute(fractures_file));
       if (!tests_file.empty()) options.overrides.push_back("tests.plate_tests=" + quoted_absolute(tests_file));
     };
-    if (material->parsed()) {
-      add_inputs(material_options);  // --tests, --fractures (relative to the working directory)
-      const auto c = cli::load_case(material_options, material_schema);
-      return run_into(material_options.out_dir,
-                      [&](const io::OutputDir& out) { return calibrate::run_material(c, out, command, self); });
-    }
-    if (law->parsed()) {
-      add_inputs(law_options);
-      const auto c = cli::load_case(law_options, law_schema);
-      return run_into(law_options.out_dir,
-                      [&](const io::OutputDir& out) { return calibrate::run_law(c, out, command, self); });
-    }
-    if (all->parsed()) {
-      add_inputs(all_options);
-      const auto c = cli::load_case(all_options, all_schema);
-      return run_into(all_options.out_dir,
-                      [&](const io::OutputDir& out) { return calibrate::run_all(c, out, command, self); });
-    }
+    // A case command: the file options (relative to the working directory) as
+    // overrides, the case loaded, the run into --out.
+    const auto run_case_command = [&](cli::CaseOptions& options, const config::Schema& schema, auto run) {
+      add_inputs(options);
+      const auto c = cli::load_case(options, schema);
+      return run_into(options.out_dir, [&](const io::OutputDir& out) { return run(c, out, command, self); });
+    };
+    if (material->parsed()) return run_case_command(material_options, material_schema, calibrate::run_material);
+    if (law->parsed()) return run_case_command(law_options, law_schema, calibrate::run_law);
+    if (all->parsed()) return run_case_command(all_options, all_schema, calibrate::run_all);
     for (const auto& pair : tolerance_pairs) calibrate::parse_tolerance(pair, tolerance);
     const io::LawFile file = io::read_law_file(law_file);
     const auto report = calibrate::check_law(file, tolerance);

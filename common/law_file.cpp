@@ -188,6 +188,8 @@ void write_contents(const Group& root, const LawFile& law) {
   fracture.set_attribute("scale_units", m.scale_units);
   fracture.set_attribute("reference_diameter_m", m.reference_diameter_m);
   fracture.set_attribute("size_exponent", m.size_exponent);
+  fracture.set_attribute("modulus_identifiable", m.modulus_identifiable ? 1 : 0);
+  fracture.set_attribute("modulus_relative_standard_error", m.modulus_relative_standard_error);
 }
 
 // The data must be on disk before the rename makes them visible under the final
@@ -386,6 +388,16 @@ FractureModel read_fracture(const Group& g) {
     g.fail("attribute scale_units is '" + m.scale_units + "', expected N or Pa");
   m.reference_diameter_m = read_number(g, "reference_diameter_m", required);
   m.size_exponent = read_number(g, "size_exponent", Range::finite);
+  // Files written before the identifiability check have neither attribute:
+  // their modulus reads as identifiable (what every reader assumed then).
+  if (g.has_attribute("modulus_identifiable")) {
+    const int identifiable = g.attribute<int>("modulus_identifiable");
+    if (identifiable != 0 && identifiable != 1)
+      g.fail("attribute modulus_identifiable is " + std::to_string(identifiable) + ", expected 0 or 1");
+    m.modulus_identifiable = identifiable == 1;
+  }
+  if (g.has_attribute("modulus_relative_standard_error"))
+    m.modulus_relative_standard_error = read_number(g, "modulus_relative_standard_error", Range::non_negative_or_inf);
   return m;
 }
 

@@ -36,6 +36,11 @@
 //                           (volume scaling: size_exponent = -3/weibull_modulus).
 //                           Their standard errors and covariance, when fitted,
 //                           are /parameters "weibull_modulus", "weibull_scale_<unit>".
+//                           Optional attrs (absent in older files: identifiable,
+//                           SE unknown): modulus_identifiable (int 0|1: whether the
+//                           tests determine the modulus, greenbody-calibrate:
+//                           SE(m)/m <= 0.3), modulus_relative_standard_error
+//                           (SE(m)/m, >= 0 or +inf; 0 = not recorded).
 //
 // What the reader accepts (and write_law_file() checks by reading its
 // temporary file back before publishing it):
@@ -131,6 +136,11 @@ struct FractureModel {
   std::string scale_units;         // "N" or "Pa"
   double reference_diameter_m = 0;
   double size_exponent = 0;
+  // Whether the fracture tests determine weibull_modulus (calibrate sets 0
+  // when SE(m)/m is too large, calibrate/fracture_fit.h); the DEM then takes
+  // the scale but not the modulus unless the crush case asks for it.
+  bool modulus_identifiable = true;
+  double modulus_relative_standard_error = 0;  // SE(m)/m; +inf: not estimable; 0: not recorded
 };
 
 struct LawFile {

@@ -120,17 +120,24 @@ struct BondState {
 // bond is made stress-free there, the opening counts from that gap.
 // opening_factor: Delta per unit opening gap, 2 on the symmetry plane of a
 // pair (both granules open by g), 1 on a rigid plate (the plate stays put).
+// The normal side of a bonded point that is closed (gap at or below its gap
+// at bonding) or broken: the penalty contact of penalty_contact(); an intact
+// bond stays attached (active) even where the penalty carries nothing. One
+// rule for the normal-only (bonded_contact) and the mixed-mode bond
+// (mixed_bonded_contact).
+inline ContactState closed_or_broken_bond(double gap, double eps_n, bool broken) {
+  ContactState s = penalty_contact(gap, eps_n);
+  s.active = s.active || !broken;
+  return s;
+}
+
 inline ContactState bonded_contact(double gap, double eps_n, const CohesiveLaw& law, double area_ratio,
                                    double kappa_old, bool frozen, BondState& b, double gap_at_bonding = 0.0,
                                    double opening_factor = 2.0) {
   b.kappa = kappa_old;
   b.broken = kappa_old >= law.delta_f();
   const double opening_gap = gap - gap_at_bonding;
-  if (opening_gap <= 0.0 || b.broken) {
-    ContactState s = penalty_contact(gap, eps_n);
-    s.active = s.active || !b.broken;  // an intact bond stays attached
-    return s;
-  }
+  if (opening_gap <= 0.0 || b.broken) return closed_or_broken_bond(gap, eps_n, b.broken);
   ContactState s;
   s.gap = gap;
   s.active = true;
@@ -274,6 +281,48 @@ inline MixedBondResponse mixed_mode_bond(const MixedModeCohesiveLaw& law, double
   r.dts_dn = ts.d[0];
   r.dts_ds = ts.d[1];
   return r;
+}
+
+// A point bonded to the plate through the mixed-mode law: the nominal
+// traction vector on the granule, radial t_r and normal pressure p (as
+// bonded_contact, per reference area: area_ratio times the interface
+// traction), and its consistent 2x2 tangent D[a][b] = d t_a / d u_b with
+// a, b = 0 (r), 1 (z). Openings: Delta_n = opening_factor (gap -
+// gap_at_bonding) (gap = Z + u_z), Delta_s = slip = x_r - x_r at bonding
+// (d/du_r = 1). Closed (Delta_n <= 0) or broken, the normal side is
+// closed_or_broken_bond(), the rule of bonded_contact; the tangential bond
+// acts in pure mode II until it breaks (d = 1), then t_r = 0 (friction, if
+// any, is the caller's, on the penalty contact).
+struct MixedBondedContact {
+  ContactState normal;           // p = normal.pressure, normal.stiffness = d p / d(-g)
+  double traction = 0.0;         // t_r, nominal radial traction on the granule, Pa
+  double D[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // d (t_r, p) / d (u_r, u_z), Pa/m
+  MixedBondResponse bond;        // interface tractions, updated damage, broken / softening
+};
+
+inline MixedBondedContact mixed_bonded_contact(double gap, double slip, double eps_n,
+                                               const MixedModeCohesiveLaw& law, double area_ratio, double d_old,
+                                               bool frozen, double gap_at_bonding, double opening_factor) {
+  MixedBondedContact c;
+  const double opening_gap = gap - gap_at_bonding;
+  const MixedBondResponse& mb = c.bond = mixed_mode_bond(law, opening_factor * opening_gap, slip, d_old, frozen);
+  ContactState& s = c.normal;
+  if (opening_gap <= 0.0 || mb.broken) {
+    s = closed_or_broken_bond(gap, eps_n, mb.broken);
+  } else {
+    s.gap = gap;
+    s.active = true;
+    s.pressure = -area_ratio * mb.t_n;
+    s.stiffness = opening_factor * area_ratio * mb.dtn_dn;
+    c.D[1][0] = -area_ratio * mb.dtn_ds;
+  }
+  if (!mb.broken) {
+    c.traction = -area_ratio * mb.t_s;
+    c.D[0][0] = -area_ratio * mb.dts_ds;
+    c.D[0][1] = -area_ratio * opening_factor * mb.dts_dn;
+  }
+  c.D[1][1] = -s.stiffness;
+  return c;
 }
 
 // Bonded fraction of each face quadrature point (form_bonds): the fraction of

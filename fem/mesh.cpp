@@ -47,6 +47,17 @@ void refine_near_pole(Triangulation<2>& tria, double zone) {
   tria.execute_coarsening_and_refinement();
 }
 
+// Calls label(face, centre) on every boundary face of the coarse mesh: the
+// boundary ids (and manifolds) are set from where the face lies.
+template <class Label>
+void label_boundary_faces(Triangulation<2>& tria, const Label& label) {
+  for (auto& cell : tria.active_cell_iterators())
+    for (unsigned int fi = 0; fi < cell->n_faces(); ++fi) {
+      auto face = cell->face(fi);
+      if (face->at_boundary()) label(face, face->center());
+    }
+}
+
 void make_quarter_disk(const MeshSpec& s, Triangulation<2>& tria) {
   const double R = s.radius;
   const double c = 1.0 / std::sqrt(2.0);
@@ -78,18 +89,14 @@ void make_quarter_disk(const MeshSpec& s, Triangulation<2>& tria) {
 
   const Point<2> centre(0.0, R);
   tria.set_all_manifold_ids(1);
-  for (auto& cell : tria.active_cell_iterators())
-    for (unsigned int fi = 0; fi < cell->n_faces(); ++fi) {
-      auto face = cell->face(fi);
-      if (!face->at_boundary()) continue;
-      const Point<2> m = face->center();
-      if (std::abs(m[0]) < 1e-12 * R) face->set_boundary_id(0);
-      else if (std::abs(m[1] - R) < 1e-12 * R) face->set_boundary_id(1);
-      else {
-        face->set_boundary_id(2);
-        face->set_manifold_id(0);
-      }
+  label_boundary_faces(tria, [&](auto& face, const Point<2>& m) {
+    if (std::abs(m[0]) < 1e-12 * R) face->set_boundary_id(0);
+    else if (std::abs(m[1] - R) < 1e-12 * R) face->set_boundary_id(1);
+    else {
+      face->set_boundary_id(2);
+      face->set_manifold_id(0);
     }
+  });
   tria.set_manifold(0, PolarManifold<2>(centre));
   TransfiniteInterpolationManifold<2> tfi;
   tfi.initialize(tria);
@@ -107,16 +114,12 @@ void make_quarter_disk(const MeshSpec& s, Triangulation<2>& tria) {
 void make_cylinder(const MeshSpec& s, Triangulation<2>& tria) {
   const double R = s.radius, H2 = 0.5 * s.cylinder_height;
   GridGenerator::subdivided_hyper_rectangle(tria, {2, 2}, Point<2>(0, 0), Point<2>(R, H2), false);
-  for (auto& cell : tria.active_cell_iterators())
-    for (unsigned int fi = 0; fi < cell->n_faces(); ++fi) {
-      auto face = cell->face(fi);
-      if (!face->at_boundary()) continue;
-      const Point<2> m = face->center();
-      if (std::abs(m[0]) < 1e-12 * R) face->set_boundary_id(0);
-      else if (std::abs(m[1] - H2) < 1e-12 * H2) face->set_boundary_id(1);
-      else if (std::abs(m[1]) < 1e-12 * H2) face->set_boundary_id(3);
-      else face->set_boundary_id(4);
-    }
+  label_boundary_faces(tria, [&](auto& face, const Point<2>& m) {
+    if (std::abs(m[0]) < 1e-12 * R) face->set_boundary_id(0);
+    else if (std::abs(m[1] - H2) < 1e-12 * H2) face->set_boundary_id(1);
+    else if (std::abs(m[1]) < 1e-12 * H2) face->set_boundary_id(3);
+    else face->set_boundary_id(4);
+  });
   const RefinementLevel lev = refinement_level(s.refinement);
   tria.refine_global(lev.global + lev.halvings > 3 ? 1 : 0);  // fine and finer, uniform
 }

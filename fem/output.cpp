@@ -100,6 +100,11 @@ void write_summary_json(const std::string& path, const Parameters& p, const RunS
     << "  \"pull_off_force_N\": " << r.pull_off_force << ",\n"          // bond (issue 4 part 1)
     << "  \"work_of_separation_J\": " << r.work_of_separation << ",\n"
     << "  \"bonded_radius_m\": " << r.bonded_radius << ",\n"
+    // largest |x_r - x_r at bonding| of an intact bonded point: on the plate
+    // the slip the tangential bond resists; on a pair the slide of the bonded
+    // surface along the mirror plane (alike for both granules, no relative
+    // slip); 0 without a bond
+    << "  \"max_bond_slip_m\": " << r.max_bond_slip << ",\n"
     << "  \"wall_time_s\": " << r.wall_time_s;
   if (!stress.empty()) {
     // Fracture quantities (issue 4 part 4): at the largest force of the run

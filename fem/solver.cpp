@@ -79,7 +79,7 @@ AxisymmetricSolver::AxisymmetricSolver(const Parameters& p, std::shared_ptr<cons
       mapping_(2) {
   if (Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) != 1)
     throw SolverError("greenbody-fem: this version runs on one MPI rank; start it without mpirun -np > 1");
-  if (tangential_bond() && prm_.contact.kind != "plate")
+  if (tangential_bond() && !bond_kinematics().relative_slip)
     throw SolverError("greenbody-fem: key 'bond.tangential_strength_Pa': the tangential bond needs contact.kind = "
                       "\"plate\" (the bonded surfaces of an equal pair do not slip relative to each other)");
   make_mesh(prm_.geometry, tria_);
@@ -311,7 +311,7 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
       // from two-cycling between stick (stiffness eps_T) and slip (none).
       const double eps_t = prm_.contact.tangential_penalty * E / cell->face(f)->diameter();
       const CohesiveLaw bond = cohesive_law(eps_n);
-      const double n_factor = bond_opening_factor();
+      const double n_factor = bond_kinematics().opening_per_gap;
       const bool mixed = tangential_bond();
       const MixedModeCohesiveLaw mixed_law = mixed ? mixed_mode_law(eps_n) : MixedModeCohesiveLaw{};
       for (unsigned int q = 0; q < qf.size(); ++q) {
@@ -323,36 +323,19 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
         const bool bonded = bond_ratio_[idx] > 0.0;
         BondState bs;
         ContactState s;
-        // mixed-mode bond (tangential bond on the plate): radial traction on
-        // the granule and the 2x2 derivative D[a][b] = d t_a / d u_b
-        // (a, b = r, z) of the traction vector (t_r, p)
+        // mixed-mode bond (tangential bond on the plate): the traction vector
+        // (t_r, p) on the granule and its 2x2 tangent (mixed_bonded_contact)
         const bool mixed_point = bonded && mixed;
-        MixedBondResponse mb;
-        double t_r = 0.0, D[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+        MixedBondedContact mc;
+        const MixedBondResponse& mb = mc.bond;
         if (mixed_point) {
-          const double ratio = bond_ratio_[idx], opening_gap = gap - bond_gap_[idx];
           // Delta_s = x_r - x_r at bonding: the relative slip against the rigid plate
-          mb = mixed_mode_bond(mixed_law, n_factor * opening_gap, x_r - bond_xr_[idx], damage_accepted_[idx],
-                               bond_frozen_);
+          mc = mixed_bonded_contact(gap, x_r - bond_xr_[idx], eps_n, mixed_law, bond_ratio_[idx],
+                                    damage_accepted_[idx], bond_frozen_, bond_gap_[idx], n_factor);
+          s = mc.normal;
           damage_[idx] = mb.damage;
           bs.broken = mb.broken;
           bs.softening = mb.softening;
-          if (opening_gap <= 0.0 || mb.broken) {  // compression: the penalty contact, as bonded_contact
-            s = penalty_contact(gap, eps_n);
-            s.active = s.active || !mb.broken;
-          } else {
-            s.gap = gap;
-            s.active = true;
-            s.pressure = -ratio * mb.t_n;
-            s.stiffness = n_factor * ratio * mb.dtn_dn;
-            D[1][0] = -ratio * mb.dtn_ds;
-          }
-          if (!mb.broken) {
-            t_r = -ratio * mb.t_s;
-            D[0][0] = -ratio * mb.dts_ds;
-            D[0][1] = -ratio * n_factor * mb.dts_dn;
-          }
-          D[1][1] = -s.stiffness;
         } else {
           s = bonded ? bonded_contact(gap, eps_n, bond, bond_ratio_[idx], kappa_accepted_[idx], bond_frozen_, bs,
                                       bond_gap_[idx], n_factor)
@@ -395,15 +378,16 @@ AxisymmetricSolver::AssemblyResult AxisymmetricSolver::assemble(bool first_itera
         // an intact mixed-mode bond: its traction vector and 2x2 block; a
         // broken one is the penalty contact (with friction) below
         const bool mixed_assembly = mixed_point && !bs.broken;
-        contact_samples_.push_back({idx, X[0], x_r, s.pressure, mixed_assembly ? t_r : fr.traction, fr.slip,
+        contact_samples_.push_back({idx, X[0], x_r, s.pressure, mixed_assembly ? mc.traction : fr.traction, fr.slip,
                                     bond_intact,
                                     bond_intact && (mixed ? mb.softening : bs.kappa > bond.delta_0()),
                                     bonded ? x_r - bond_xr_[idx] : 0.0});
         if (mixed_assembly) {  // K = -d r / d u, r += (t_r, p) phi
           for (unsigned int i = 0; i < dpc; ++i) {
             const double phi_i = ffv.shape_value(i, q);
-            rc(i) += (comp[i] == 1 ? s.pressure : t_r) * phi_i * w;
-            for (unsigned int j = 0; j < dpc; ++j) Kc(i, j) -= D[comp[i]][comp[j]] * phi_i * ffv.shape_value(j, q) * w;
+            rc(i) += (comp[i] == 1 ? s.pressure : mc.traction) * phi_i * w;
+            for (unsigned int j = 0; j < dpc; ++j)
+              Kc(i, j) -= mc.D[comp[i]][comp[j]] * phi_i * ffv.shape_value(j, q) * w;
           }
           continue;
         }
@@ -552,11 +536,16 @@ void AxisymmetricSolver::reject() {
   active_ = active_accepted_;
 }
 
-// k0 = eps_N / opening factor: dt/dg = eps_N, the bond is as stiff as the
+AxisymmetricSolver::BondKinematics AxisymmetricSolver::bond_kinematics() const {
+  if (prm_.contact.kind == "plate") return {1.0, true};
+  return {2.0, false};  // granule_pair
+}
+
+// k0 = eps_N / opening per gap: dt/dg = eps_N, the bond is as stiff as the
 // penalty contact it continues (fem/contact.h)
 CohesiveLaw AxisymmetricSolver::cohesive_law(double eps_n) const {
   return CohesiveLaw{prm_.bond.strength_Pa, prm_.bond.separation_energy_J_m2,
-                     prm_.contact.kind == "plate" ? eps_n : 0.5 * eps_n};
+                     eps_n / bond_kinematics().opening_per_gap};
 }
 
 // G_IIc = 0 (unset): the mode II energy is G_b, a mode-independent
@@ -572,6 +561,29 @@ MixedModeCohesiveLaw AxisymmetricSolver::mixed_mode_law(double eps_n) const {
                                                              : b.separation_energy_J_m2;
   m.k0 = normal.k0;
   return m;
+}
+
+void AxisymmetricSolver::check_bond_laws(double eps_n) const {
+  if (tangential_bond()) {  // the same condition at every mode mix
+    const MixedModeCohesiveLaw m = mixed_mode_law(eps_n);
+    for (int k = 0; k <= 100; ++k)
+      if (m.lambda_f(k / 100.0) < 2.0 * m.lambda_0(k / 100.0))
+        throw SolverError("greenbody-fem: keys 'bond.separation_energy_J_m2', "
+                          "'bond.tangential_separation_energy_J_m2': the mixed-mode separation energy "
+                          "G_c(B = " + std::to_string(k / 100.0) + ") = " +
+                          std::to_string(m.fracture_energy(k / 100.0)) +
+                          " J/m^2 is below k0 lambda_0^2 for the bond stiffness k0 = " + std::to_string(m.k0) +
+                          " Pa/m of this mesh (the softening would be steeper than the elastic rise); raise "
+                          "them, lower the strengths or raise contact.penalty");
+  }
+  const CohesiveLaw law = cohesive_law(eps_n);
+  if (law.delta_f() < 2.0 * law.delta_0())
+    throw SolverError("greenbody-fem: key 'bond.separation_energy_J_m2': G_b = " +
+                      std::to_string(law.separation_energy) + " J/m^2 is below sigma_b^2 / k0 = " +
+                      std::to_string(law.strength * law.strength / law.k0) +
+                      " J/m^2 for the bond stiffness k0 = " + std::to_string(law.k0) +
+                      " Pa/m of this mesh (contact.penalty E / l_face per opening of the gap; the softening would "
+                      "be steeper than the elastic rise); raise it, lower bond.strength_Pa or raise contact.penalty");
 }
 
 void AxisymmetricSolver::form_bonds() {
@@ -605,30 +617,13 @@ void AxisymmetricSolver::form_bonds() {
       if (*std::min_element(r_q.begin(), r_q.end()) > a + 0.5 * cell->face(f)->diameter()) return;
       const std::vector<double> fraction = bonded_fractions(s_q, w_q, r_q, a);
       ffv.get_function_gradients(u_accepted_, grads);
+      // a face that bonds nothing is not checked (its penalty is not used by a bond)
+      if (std::none_of(fraction.begin(), fraction.end(), [](double x) { return x > 0.0; })) return;
       const double eps_n = prm_.contact.penalty * E / cell->face(f)->diameter();
-      const CohesiveLaw law = cohesive_law(eps_n);
+      check_bond_laws(eps_n);
       for (unsigned int q = 0; q < qf.size(); ++q) {
         const std::size_t idx = (cell->active_cell_index() * GeometryInfo<2>::faces_per_cell + f) * n_face_q + q;
         if (!(fraction[q] > 0.0)) continue;
-        if (tangential_bond()) {  // the same condition at every mode mix
-          const MixedModeCohesiveLaw m = mixed_mode_law(eps_n);
-          for (int k = 0; k <= 100; ++k)
-            if (m.lambda_f(k / 100.0) < 2.0 * m.lambda_0(k / 100.0))
-              throw SolverError("greenbody-fem: keys 'bond.separation_energy_J_m2', "
-                                "'bond.tangential_separation_energy_J_m2': the mixed-mode separation energy "
-                                "G_c(B = " + std::to_string(k / 100.0) + ") = " +
-                                std::to_string(m.fracture_energy(k / 100.0)) +
-                                " J/m^2 is below k0 lambda_0^2 for the bond stiffness k0 = " + std::to_string(m.k0) +
-                                " Pa/m of this mesh (the softening would be steeper than the elastic rise); raise "
-                                "them, lower the strengths or raise contact.penalty");
-        }
-        if (law.delta_f() < 2.0 * law.delta_0())
-          throw SolverError("greenbody-fem: key 'bond.separation_energy_J_m2': G_b = " +
-                            std::to_string(law.separation_energy) + " J/m^2 is below sigma_b^2 / k0 = " +
-                            std::to_string(law.strength * law.strength / law.k0) +
-                            " J/m^2 for the bond stiffness k0 = contact.penalty E / (2 l_face) (pair; / l_face on the plate) of this mesh "
-                            "(the softening would be steeper than the elastic rise); raise it, lower "
-                            "bond.strength_Pa or raise contact.penalty");
         // deformed / reference area of the surface element: hoop stretch
         // x_r / X_r times the stretch of the meridian tangent T
         const Point<2> X = ffv.quadrature_point(q);

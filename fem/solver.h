@@ -158,13 +158,24 @@ class AxisymmetricSolver {
   double next_release_trial(double h_released) const;
   void log(const std::string& s) const;
   void run_tension();
+  // How a bond opens on this contact kind: the one place that decides it per
+  // contact.kind (a new kind is added here). Normal opening Delta_n per unit
+  // gap: 2 on the symmetry plane of a pair (the mirror granule opens by the
+  // same g), 1 on the rigid plate (the plate stays put). Relative slip of the
+  // bonded surfaces: none on the pair's mirror plane (both granules slide
+  // alike, so a tangential bond cannot act), Delta_s = x_r - x_r at bonding
+  // on the plate.
+  struct BondKinematics {
+    double opening_per_gap = 2.0;
+    bool relative_slip = false;
+  };
+  BondKinematics bond_kinematics() const;
   CohesiveLaw cohesive_law(double eps_n) const;  // bond: from zero force through pull-off to separation
   MixedModeCohesiveLaw mixed_mode_law(double eps_n) const;  // bond with bond.tangential_strength_Pa > 0
-  // Bond openings per unit gap and per unit radial displacement of the
-  // surface point: 2 and 0 on the symmetry plane of a pair (the mirror
-  // granule opens by the same g; it slides alike, no relative slip), 1 and 1
-  // on the rigid plate.
-  double bond_opening_factor() const { return prm_.contact.kind == "plate" ? 1.0 : 2.0; }
+  // Admissibility of the bond laws for the penalty eps_n of one contact face
+  // (form_bonds): the softening no steeper than the elastic rise, at every
+  // mode mix with a tangential bond; throws SolverError naming the keys.
+  void check_bond_laws(double eps_n) const;
   bool tangential_bond() const { return prm_.bond.tangential_strength_Pa > 0.0; }
   double force_scale() const;
 

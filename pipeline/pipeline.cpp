@@ -210,6 +210,7 @@ void write_law_summary(const fs::path& law_path, const fs::path& json_path) {
   fracture.add("criterion", law.fracture.criterion).add("weibull_modulus", law.fracture.weibull_modulus);
   fracture.add("scale", law.fracture.scale).add("scale_units", law.fracture.scale_units);
   fracture.add("reference_diameter_m", law.fracture.reference_diameter_m).add("size_exponent", law.fracture.size_exponent);
+  fracture.add("modulus_identifiable", law.fracture.modulus_identifiable);  // SE/m <= 0.3 (calibrate/fracture_fit.h)
   io::JsonObject j;
   j.add("file", law_path.string()).add("law_family", law.law_family).add("file_sha256", io::sha256_of_file(law_path));
   j.add("tool_version", law.provenance.tool_version).add("source_data_sha256", law.provenance.source_data_sha256);

@@ -196,6 +196,10 @@ def section_calibration(r, out_dir, stages):
             r.para("Fracture threshold: %s, Weibull modulus %s, scale %s %s, reference diameter %s m."
                    % (frac["criterion"], fmt(frac.get("weibull_modulus")), fmt(frac.get("scale")),
                       frac.get("scale_units", ""), fmt(frac.get("reference_diameter_m"))))
+            if frac.get("modulus_identifiable") is False:
+                r.para("WARNING: the fracture tests do not determine the Weibull modulus (SE/m > 0.3); the DEM "
+                       "uses the scale but not the modulus (every granule at the scale) unless the crush case "
+                       "sets fracture.weibull_modulus_from.")
     else:
         r.missing("law parameters (calibrate/law_summary.json absent: no contact_law.h5)")
     law = read_csv(os.path.join(base, "law", "law_fit_curves.csv"))

@@ -81,6 +81,16 @@ def compact_density(crush, compactions):
     return summary.get("eject_relative_density")
 
 
+def finish_plot(fig, ax, out, xlabel, ylabel, title, legend_fontsize=None):
+    """Labels, title and legend of one of the figures, then its PNG (written atomically); closes the figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=legend_fontsize)
+    save_figure(fig, out)
+    plt.close(fig)
+
+
 def plot_compaction(compactions, out):
     fig, ax = plt.subplots(figsize=(6, 4))
     for c in compactions:
@@ -89,13 +99,10 @@ def plot_compaction(compactions, out):
         ax.plot([r["relative_density"] for r in rows],
                 [r["upper_punch_force_N"] / area / 1e6 if area else r["upper_punch_force_N"] for r in rows],
                 label=c["name"])
-    ax.set_xlabel("relative density D")
-    ax.set_ylabel("upper punch pressure [MPa]" if all(c["die_radius_m"] for c in compactions)
-                  else "upper punch force [N] / pressure [MPa]")
-    ax.set_title("die compaction")
-    ax.legend(fontsize=7)
-    save_figure(fig, out)
-    plt.close(fig)
+    finish_plot(fig, ax, out, "relative density D",
+                "upper punch pressure [MPa]" if all(c["die_radius_m"] for c in compactions)
+                else "upper punch force [N] / pressure [MPa]",
+                "die compaction", legend_fontsize=7)
 
 
 def plot_crush(crushes, out):
@@ -103,12 +110,8 @@ def plot_crush(crushes, out):
     for c in crushes:
         ax.plot([r["platen_displacement_m"] * 1e6 for r in c["curve"]], [r["force_N"] * 1e3 for r in c["curve"]],
                 "-" if c["direction"] == "axial" else "--", label="%s (%s)" % (c["name"], c["direction"]))
-    ax.set_xlabel("platen displacement [µm]")
-    ax.set_ylabel("force [mN]")
-    ax.set_title("crush curves (axial solid, diametral dashed)")
-    ax.legend(fontsize=7)
-    save_figure(fig, out)
-    plt.close(fig)
+    finish_plot(fig, ax, out, "platen displacement [µm]", "force [mN]", "crush curves (axial solid, diametral dashed)",
+                legend_fontsize=7)
 
 
 def plot_strength(points, out):
@@ -116,12 +119,8 @@ def plot_strength(points, out):
     for direction, pts in sorted(points.items()):
         pts.sort()
         ax.plot([p[0] for p in pts], [p[1] / 1e6 for p in pts], "o-", label=direction)
-    ax.set_xlabel("relative density D (after ejection)")
-    ax.set_ylabel("strength [MPa]")
-    ax.set_title("strength: axial 4F/(πD²), diametral 2F/(πDH)")
-    ax.legend()
-    save_figure(fig, out)
-    plt.close(fig)
+    finish_plot(fig, ax, out, "relative density D (after ejection)", "strength [MPa]",
+                "strength: axial 4F/(πD²), diametral 2F/(πDH)")
 
 
 def main(argv):

@@ -59,15 +59,18 @@ val() { grep "^$1=" "$ENV" | cut -d= -f2; }
 greenbody() {
   local out=$1 threads=$2 steps=$3
   shift 3
-  # Threads wait for each other passively: on a shared, oversubscribed machine
-  # libgomp's default spinning at the barriers (several per step) burns the
-  # core the other thread needs (measured under a load of 14 on 2 cores,
-  # N = 5000, 4000 steps: 2 threads spinning 203 s, 1 thread 10.6 s,
-  # 2 threads passive 5.0 s wall). One thread has nobody to wait for.
+  # The environment's OMP_WAIT_POLICY / GOMP_SPINCOUNT as they are (none by
+  # default): the team waits inside the steps at the engine's own barriers
+  # (dem/engine/team_barrier.h: a bounded spin, then a futex sleep), so the
+  # default no longer spins for milliseconds on a shared machine; libgomp's
+  # policy only governs the fork and join once per list rebuild and the
+  # build's own loops. (Before session 7 this set passive: libgomp's default
+  # spinning at the per-step barriers made 2 threads 19x slower than one
+  # under a load of 14.)
   # The 1-minute load average before and after (other users' work: a wall
   # ratio measured under load is the scheduler's, not the code's).
   cut -d' ' -f1 /proc/loadavg > "$out.load"
-  OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive} OMP_NUM_THREADS=$threads /usr/bin/time -f "%e %U %S %M" -o "$out.time" \
+  OMP_NUM_THREADS=$threads /usr/bin/time -f "%e %U %S %M" -o "$out.time" \
     "$GREENBODY_DEM" bench-compact "$HERE/compact.toml" \
       --set packing.file="$PFX.xyz" --set packing.density_kg_per_m3="$(val RHO)" \
       --set box.length_m="$(val LBOX)" --set box.wall_friction="$(val MU)" \

@@ -7,10 +7,16 @@
 #   bench/dem_compact/ratios.sh [N] [STEPS]      (defaults 5000 20000)
 #
 #   threads     2 OpenMP threads vs 1 (goal >= 1.7x the particle-steps/s),
-#               passive waits (the default) and spinning ones (SPINCOUNT,
-#               default 20000), the per-phase shares of the loop, the load
-#               average, and two 1-thread copies at once vs one alone (what
-#               the two vCPUs can give this workload with no sharing at all)
+#               in the environment as it is (no OMP_WAIT_POLICY: the team
+#               waits at the engine's own barriers, team_barrier.h) and with
+#               OMP_WAIT_POLICY=passive (libgomp's forks and the list builds'
+#               loops then sleep at once), the per-phase shares of the loop,
+#               the load average, and two 1-thread copies at once vs one
+#               alone (what the two vCPUs can give this workload with no
+#               sharing at all)
+#   shared      the shared-core case: 2 threads vs 1 while `yes` runs on core
+#               0 (taskset), SHARED_STEPS steps (default 2000); 2 threads
+#               must not collapse (libgomp's default spinning: 19x slower)
 #   law         the tabulated family (a contact_law.h5 sampled by
 #               `greenbody-dem law-table` from the elastic-plastic adhesive
 #               preset of examples/law_test, E and nu of the benchmark) vs
@@ -23,7 +29,7 @@
 #               array it holds, Engine::memory_bytes) and peak RSS / N
 #
 # Environment: as run.sh (common.sh), plus REPEAT (default 3), SCALING,
-# SCALE_STEPS, PARTS (default "threads law scaling"), TILE (default 1: see
+# SCALE_STEPS, SHARED_STEPS, PARTS (default "threads law scaling"), TILE (default 1: see
 # common.sh; TILE=0 draws every N with gen_packing.py).
 set -euo pipefail
 N=${1:-5000}
@@ -49,16 +55,25 @@ for rep in $(seq 1 "$REPEAT"); do
       threads)
         greenbody "$SCRATCH/threads1_rep$rep" 1 "$STEPS"
         greenbody "$SCRATCH/threads2_rep$rep" 2 "$STEPS"
-        # 2 threads that spin a while at a barrier before sleeping (libgomp's
-        # GOMP_SPINCOUNT; passive sleeps at once, and each wake-up of a vCPU
-        # costs tens of microseconds against a step of a few hundred).
-        OMP_WAIT_POLICY= GOMP_SPINCOUNT=${SPINCOUNT:-20000} greenbody "$SCRATCH/threads2spin_rep$rep" 2 "$STEPS"
+        # libgomp passive: its fork/join (once per list rebuild) and the list
+        # builds' loops sleep at once; the steps' barriers are the engine's.
+        OMP_WAIT_POLICY=passive greenbody "$SCRATCH/threads2passive_rep$rep" 2 "$STEPS"
         # The ceiling: two independent 1-thread runs at once (no sharing, no
         # barriers). On two real cores each runs as fast as one alone; on two
         # hyperthreads of one core (a VM's vCPUs may be) both slow down.
         greenbody "$SCRATCH/copyA_rep$rep" 1 "$STEPS" &
         greenbody "$SCRATCH/copyB_rep$rep" 1 "$STEPS"
         wait ;;
+      shared)
+        # One core kept busy by another process: 1 thread (the scheduler
+        # gives it the other core) vs 2 (one of them shares core 0).
+        packing "$N" "${SHARED_STEPS:-2000}"
+        taskset -c 0 yes > /dev/null &
+        hog=$!
+        greenbody "$SCRATCH/shared1_rep$rep" 1 "${SHARED_STEPS:-2000}"
+        greenbody "$SCRATCH/shared2_rep$rep" 2 "${SHARED_STEPS:-2000}"
+        kill "$hog"; wait "$hog" 2> /dev/null || true
+        packing "$N" "$STEPS" ;;
       law)
         greenbody "$SCRATCH/hertz_rep$rep" 1 "$STEPS"
         greenbody "$SCRATCH/tabulated_rep$rep" 1 "$STEPS" --set law.family=tabulated --set law.file="$LAW" ;;
@@ -115,9 +130,9 @@ if "threads" in parts:
     show("  dense phase (last 10 % of the steps)", *ratio("threads2", "threads1", "dense_particle_steps_per_s"), "")
     show("  CPU seconds, 2 threads / 1 thread", *ratio("threads2", "threads1", "cpu_s"), "~1")
     show("  process wall seconds, 1 thread / 2 threads", *ratio("threads1", "threads2", "wall_s"), "")
-    show("2 threads spinning (GOMP_SPINCOUNT) / 1 thread (wall)",
-         *ratio("threads2spin", "threads1", "particle_steps_per_s"), ">= 1.7")
-    show("  CPU seconds, 2 threads spinning / 1 thread", *ratio("threads2spin", "threads1", "cpu_s"), "")
+    show("2 threads OMP_WAIT_POLICY=passive / 1 (wall)",
+         *ratio("threads2passive", "threads1", "particle_steps_per_s"), ">= 1.7")
+    show("  CPU seconds, 2 threads passive / 1 thread", *ratio("threads2passive", "threads1", "cpu_s"), "")
     # Two 1-thread copies at once: their combined throughput over one alone
     # (2 x its loop time / the copies' mean loop time), and the CPU seconds a
     # copy needs over one alone (1: two real cores; ~1.7: one core, 2 hyperthreads).
@@ -126,11 +141,17 @@ if "threads" in parts:
     show("two 1-thread copies at once / one alone (wall)", statistics.median(both), min(both), max(both),
          "2 = two real cores; the 2-thread ceiling")
     show("  CPU seconds per copy / one alone", *ratio("copyA", "threads1", "cpu_s"), "1 = two real cores")
-    print("  " + loads(["threads1", "threads2", "threads2spin", "copyA"]))
+    print("  " + loads(["threads1", "threads2", "threads2passive", "copyA"]))
     if "phase_s" in one:
         print("  phases of the loop, 1 thread:  " + phases("threads1"))
         print("  phases of the loop, 2 threads: " + phases("threads2"))
-        print("  phases, 2 threads spinning:    " + phases("threads2spin"))
+        print("  phases, 2 threads passive:     " + phases("threads2passive"))
+if "shared" in parts:
+    show("shared core: 2 threads / 1 thread (wall)", *ratio("shared2", "shared1", "particle_steps_per_s"),
+         "not << 1 (no collapse)")
+    show("  process wall seconds, 1 thread / 2 threads", *ratio("shared1", "shared2", "wall_s"), "")
+    show("  CPU seconds, 2 threads / 1 thread", *ratio("shared2", "shared1", "cpu_s"), "")
+    print("  " + loads(["shared1", "shared2"]))
 if "law" in parts:
     show("tabulated / hertz_mindlin, time per p-step (wall)", *ratio("tabulated", "hertz", "particle_steps_per_s", True),
          "<= 1.5")

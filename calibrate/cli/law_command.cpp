@@ -73,14 +73,18 @@ void add_law_tables(config::Schema& s) {
       .real("tangential_strength_Pa", -1.0, "Pa",
             "tangential bond strength tau_b: F_tb = tau_b pi a_max^2 (negative: equal to sigma_b)");
   add_fracture_table(s);  // shared with material (calibrate/fracture_fit.h)
-  s.table("tolerance", "Largest acceptable residual per branch (stored in /fit/tolerance; `check` applies them)")
-      .real("load", 0.02, "", "RMS(F_law - F_FE)/F_max on loading", Range::above(0))
-      .real("unload", 0.03, "", "RMS(F_law - F_FE)/F_max on unloading", Range::above(0))
-      .real("reload", 0.03, "", "RMS(F_law - F_FE)/F_max on reloading", Range::above(0))
-      .real("tension", 0.05, "", "RMS(F_law - F_FE)/F_max in tension", Range::above(0))
-      .real("residual_approach", 0.03, "", "|h_r,law - h_r,FE| / h_max", Range::above(0))
-      .real("pull_off", 0.05, "", "|F_b,law - F_b,FE| / F_b,FE per bonded FE run", Range::above(0))
-      .real("tangential_stiffness", 0.10, "",
+  s.table("tolerance", "Largest acceptable residual per branch (stored in /fit/tolerance; `law` and `check` apply "
+                       "the built-in limits, the default values here, or a value here where it is tighter: a looser "
+                       "one is recorded but not applied; loosen with `check --tolerance`)")
+      .real("load", builtin_tolerance("load"), "", "RMS(F_law - F_FE)/F_max on loading", Range::above(0))
+      .real("unload", builtin_tolerance("unload"), "", "RMS(F_law - F_FE)/F_max on unloading", Range::above(0))
+      .real("reload", builtin_tolerance("reload"), "", "RMS(F_law - F_FE)/F_max on reloading", Range::above(0))
+      .real("tension", builtin_tolerance("tension"), "", "RMS(F_law - F_FE)/F_max in tension", Range::above(0))
+      .real("residual_approach", builtin_tolerance(residual_approach_branch), "", "|h_r,law - h_r,FE| / h_max",
+            Range::above(0))
+      .real("pull_off", builtin_tolerance(pull_off_branch), "", "|F_b,law - F_b,FE| / F_b,FE per bonded FE run",
+            Range::above(0))
+      .real("tangential_stiffness", builtin_tolerance(tangential_stiffness_branch), "",
             "RMS(k_t,law - 8 G* a_FE) / max(8 G* a_FE) on the compressive FE samples (Mindlin k_t = 8 G* a: the law's "
             "contact radius against the FE's, which moves node by node: coarse mesh 0.033 R)", Range::above(0));
 }
@@ -148,6 +152,38 @@ void fill_covariance(io::FittedParameters& p, const std::vector<std::tuple<std::
     if (std::isfinite(c) && std::isfinite(p.standard_errors[i]) && std::isfinite(p.standard_errors[j]))
       p.covariance[i * n + j] = p.covariance[j * n + i] = c;
 }
+
+// Every parameter of the material's model must be given in material.toml:
+// config::load fills fem's defaults for the rest (nu 0.3, sigma_y0 5 MPa,
+// ...), and a law fitted to those would pass for the user's granule. The keys
+// are those fem reads for the model and hardening law (fem/case.cpp rejects
+// the others as inapplicable).
+void require_complete_material(const config::Case& m, const std::filesystem::path& file) {
+  const std::string& model = m.string("material.model");
+  std::vector<std::string> keys = {"model", "youngs_modulus_Pa", "poisson_ratio"};
+  if (model != "elastic") {
+    const std::string& hardening = m.string("material.hardening");
+    keys.push_back("hardening");
+    if (hardening != "table") keys.push_back("yield_stress_Pa");  // a table starts at its own sigma_y0
+    if (hardening == "linear") keys.push_back("hardening_modulus_Pa");
+    else if (hardening == "power") keys.insert(keys.end(), {"hardening_eps0", "hardening_exponent"});
+    else keys.insert(keys.end(), {"hardening_table_eps_p", "hardening_table_sigma_Pa"});
+  }
+  if (model == "deshpande_fleck") keys.insert(keys.end(), {"yield_surface_alpha", "initial_relative_density"});
+  std::string missing;
+  for (const auto& k : keys)
+    if (!m.was_set("material." + k)) missing += (missing.empty() ? "'" : ", '") + k + "'";
+  if (!missing.empty()) {
+    const auto choice = [&](const char* key) {
+      const std::string dotted = std::string("material.") + key;
+      return std::string(key) + " = \"" + m.string(dotted) + "\"" + (m.was_set(dotted) ? "" : " by default");
+    };
+    throw io::InputError(file.string() + ": [material] does not give " + missing + " (" + choice("model") +
+                         (model == "elastic" ? "" : ", " + choice("hardening")) +
+                         "): every parameter of the model must be written in the file, or fem's defaults would stand "
+                         "in for the granule's material; write it, or re-run `greenbody-calibrate material`");
+  }
+}
 }  // namespace
 
 int run_law(const config::Case& c, const io::OutputDir& out, const std::string& command, const std::string& self) {
@@ -158,6 +194,7 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
                                                                    "material.toml (from `greenbody-calibrate material`)"));
   const auto material_file = relative_to_case(c, c.string("inputs.material"));
   const config::Case material = config::load(fem::case_schema(), material_file);
+  require_complete_material(material, material_file);
   // (fem's own cross-key checks run in every FE run, which reports them with the key)
   const double E = material.real("material.youngs_modulus_Pa"), nu = material.real("material.poisson_ratio");
   const double sigma_y = material.real("material.yield_stress_Pa");
@@ -357,12 +394,7 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
         fractures, runner, fracture_fit_settings(c, fractures, material_sets), "law");
     write_fracture_criterion(out, ft);
     const WeibullFit& w = ft.weibull.fit;
-    file.fracture.criterion = dem::fracture_criterion_name;
-    file.fracture.weibull_modulus = w.modulus;
-    file.fracture.scale = w.scale;
-    file.fracture.scale_units = "N";
-    file.fracture.reference_diameter_m = ft.reference_diameter;
-    file.fracture.size_exponent = ft.weibull.size_exponent();
+    file.fracture = fracture_model(ft);  // with modulus_identifiable (SE/m <= 0.3)
     pairs.emplace_back(p.names.size(), p.names.size() + 1, w.covariance);
     add_parameter(p, "weibull_modulus", "1", w.modulus, w.modulus_se);
     add_parameter(p, "weibull_scale_N", "N", w.scale, w.scale_se);

@@ -50,7 +50,8 @@ void add_material_tables(config::Schema& s) {
       .real("log_step", 0.01, "", "central-difference step in ln(parameter)", Range{1e-6, 0.5, false, false})
       .real("parameter_tolerance", 1e-3, "",
             "converged when no parameter changes by more than this fraction of its value in an accepted "
-            "Levenberg-Marquardt step (the FE curves do not resolve much smaller changes)",
+            "Levenberg-Marquardt step, or in a rejected step's candidate (the steps tried next from the accepted "
+            "point are shorter still); the FE curves do not resolve much smaller changes",
             Range::above(0))
       .real("cost_tolerance", 1e-4, "",
             "converged when an accepted step lowers the cost by less than this fraction (1e-4 of a cost near "
@@ -260,7 +261,7 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
       write_fit_curves(out, std::string("fit_curves_") + model_name(f->model) + ".csv", tests, model, f->material);
       io::JsonObject row, rms;
       for (const auto& r : f->residuals) rms.add(r.id, r.rms_relative);
-      row.add("final_cost", f->final_cost).add("free_parameters", f->free_parameters)
+      row.add("final_cost", f->final_cost).add("free_parameters", f->free_parameters).add("converged", f->converged)
           .add("bic", bayesian_information_criterion(*f)).add("rms_over_F_max", rms);
       table.add(model_name(f->model), row);
       std::snprintf(buf, sizeof buf, "# compare: %-15s cost %.6g, %d parameters, BIC %.6g\n", model_name(f->model),
@@ -270,9 +271,13 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
     table.add("criterion", "BIC = 2 cost + k ln n (Schwarz 1978)")
         .add("samples", static_cast<long>(fit.samples))
         .add("better", model_name(comparison.better))
-        .add("delta_bic", comparison.bic_j2 - comparison.bic_deshpande_fleck);
+        .add("delta_bic", comparison.bic_j2 - comparison.bic_deshpande_fleck)
+        .add("decisive", comparison.decisive());
     report.add("comparison", table);
-    comparison_note += std::string("# compare: chosen ") + model_name(comparison.better) + " (lower BIC)\n";
+    comparison_note += std::string("# compare: chosen ") + model_name(comparison.better) +
+                       (comparison.decisive() ? " (lower BIC)\n"
+                                              : " (lower BIC, NOT decisive: the other fit did not converge; raise "
+                                                "fit.max_iterations)\n");
     std::printf("material: compare: %s", comparison_note.c_str());
   }
   report.add("fe_processes_started", runner.processes_started()).add("fe_cache_hits", runner.cache_hits());

@@ -332,9 +332,10 @@ PullOffModel fem_pull_off_model(FemRunner& runner, const std::vector<PullOffTest
 
 // ------------------------------------------------------------------ 2. the law's bond
 namespace {
-// The law's tension at the run's tension samples and its pull-off, with
-// (sigma_eff, G_eff) = exp(p) on every table node (only the run's own node,
-// h_max, is read by the law for this run).
+// The law's tension at the run's tension samples, with the run's pull-off
+// fixed (sigma_eff over the FE's bonded area: the law's F_b is the FE's) and
+// G_eff = exp(p[0]) on every table node (only the run's own node, h_max, is
+// read by the law for this run).
 struct LawTension {
   const std::vector<io::FeRun>& runs;
   const std::vector<UnloadingFit>& fits;
@@ -342,18 +343,16 @@ struct LawTension {
   const io::FeRun& run;
   std::vector<std::size_t> samples;  // the run's tension samples
   double pull_off_FE = 0;
-  double pull_off_weight = 0;
+  double strength_Pa = 0;            // F_b,FE / (pi a_FE(h_max)^2)
 
-  io::LawTables tables(const double* p) const {
+  io::LawTables tables(const double* ln_energy) const {
     LawFitOptions o = options;
-    o.bond_at_runs = {{run.h_max_over_R, std::exp(p[0]), std::exp(p[1])}};
+    o.bond_at_runs = {{run.h_max_over_R, strength_Pa, std::exp(ln_energy[0])}};
     return build_law_tables(runs, fits, o);
   }
   bool operator()(const double* p, double* r) const {
-    const io::LawTables t = tables(p);
-    const auto F = law_forces(t, run);
-    r[0] = pull_off_weight * (law_bond_response(t, run).pull_off_N / pull_off_FE - 1);
-    for (std::size_t k = 0; k < samples.size(); ++k) r[1 + k] = (F[samples[k]] - run.F_N[samples[k]]) / pull_off_FE;
+    const auto F = law_forces(tables(p), run);
+    for (std::size_t k = 0; k < samples.size(); ++k) r[k] = (F[samples[k]] - run.F_N[samples[k]]) / pull_off_FE;
     return true;
   }
 };
@@ -367,35 +366,39 @@ std::vector<LawBondFit> fit_law_bond(const std::vector<io::FeRun>& runs, const s
     for (std::size_t i = 0; i < run.phase.size(); ++i)
       if (run.phase[i] == tension) model.samples.push_back(i);
     if (model.samples.empty() || !(model.pull_off_FE > 0)) continue;
-    // The pull-off counts as much as the whole tension branch: it is what the
-    // issue's tolerance (5 %) and the DEM's bond failure hinge on.
-    model.pull_off_weight = std::sqrt(static_cast<double>(model.samples.size()));
+    // The pull-off is the bond's defining quantity (the 5 % and the
+    // DEM's bond failure hinge on it) and the law's envelope peaks at F_b
+    // exactly (make_bond_envelope), so F_b is the FE's, not a compromise with
+    // the tension branch: a two-parameter fit of peak and branch left every
+    // run 2-4 % low (the bilinear envelope cannot follow the FE's curved
+    // softening), a bias that the held-out runs inherited. Only G_eff is fitted.
+    const double a_b = run.radius_m * fe_bonded_radius_over_R(runs, run.h_max_over_R);
+    model.strength_Pa = model.pull_off_FE / (M_PI * a_b * a_b);
 
-    // Start: the closed forms of the law's envelope (dem/law/contact.h):
-    // peak F_b = sigma_eff pi a_L^2, work F_b s_fail / 2 = G_eff pi a_L^2.
+    // Start: the law envelope's work F_b s_fail / 2 = G_eff pi a_L^2 (dem/law/contact.h).
     const double a = run.radius_m * fe_contact_radius_over_R(runs, run.h_max_over_R);
     const double area = M_PI * a * a;
     LawBondFit b;
     b.h_max_over_R = run.h_max_over_R;
     b.fe_pull_off_N = model.pull_off_FE;
     b.fe_work_J = fe_work_of_separation(run);
-    double p[2] = {std::log(model.pull_off_FE / area), std::log(std::max(b.fe_work_J, 1e-30) / area)};
+    double p[1] = {std::log(std::max(b.fe_work_J, 1e-30) / area)};
 
     ceres::Problem problem;
-    problem.AddResidualBlock(new ceres::NumericDiffCostFunction<LawTension, ceres::CENTRAL, ceres::DYNAMIC, 2>(
-                                 new LawTension(model), ceres::TAKE_OWNERSHIP, 1 + static_cast<int>(model.samples.size())),
+    problem.AddResidualBlock(new ceres::NumericDiffCostFunction<LawTension, ceres::CENTRAL, ceres::DYNAMIC, 1>(
+                                 new LawTension(model), ceres::TAKE_OWNERSHIP, static_cast<int>(model.samples.size())),
                              nullptr, p);
     // G_eff within a decade of the energy closed form: below it the law's
     // softening is clamped at 2 s_peak and the energy has no effect.
-    problem.SetParameterLowerBound(p, 1, p[1] - std::log(10.0));
-    problem.SetParameterUpperBound(p, 1, p[1] + std::log(10.0));
+    problem.SetParameterLowerBound(p, 0, p[0] - std::log(10.0));
+    problem.SetParameterUpperBound(p, 0, p[0] + std::log(10.0));
     ceres::Solver::Options so;
     so.max_num_iterations = 50;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
 
-    b.bond = {run.h_max_over_R, std::exp(p[0]), std::exp(p[1])};
+    b.bond = {run.h_max_over_R, model.strength_Pa, std::exp(p[0])};
     const io::LawTables t = model.tables(p);
     const LawBondResponse law = law_bond_response(t, run);
     b.law_pull_off_N = law.pull_off_N;

@@ -9,10 +9,12 @@
 //  2. fit_law_bond: the law's bond columns (pull-off F_b and work of separation
 //     per bonded area, dem/law/contact.h BondEnvelope) per bonded FE grid run,
 //     by driving the DEM's own law (LawTester, calibrate/law_check.h) through
-//     the run's history. The law's F_b = sigma_eff pi a_L(h_max)^2 carries an
-//     effective strength per h_max: the FE pull-off is not sigma_b pi a_max^2
-//     (the cohesive zone fails from its edge inwards, and the energy limits it
-//     once G_b ~ sigma_b^2 a / E*), so sigma_eff < sigma_b and falls with h_max.
+//     the run's history. The law's F_b = sigma_eff pi a_FE(h_max)^2 carries an
+//     effective strength per h_max over the FE's bonded area: the FE pull-off
+//     is not sigma_b pi a_max^2 (the cohesive zone fails from its edge inwards,
+//     and the energy limits it once G_b ~ sigma_b^2 a / E*), so sigma_eff <
+//     sigma_b and falls with h_max. sigma_eff makes the law's pull-off the
+//     FE's; G_eff is fitted to the tension branch.
 #include <functional>
 #include <string>
 #include <vector>
@@ -92,9 +94,10 @@ struct LawBondFit {
   BondAtRun bond;                 // sigma_eff, G_eff at this run's table node
   double tension_rms = 0;         // RMS(T_law - T_FE)/F_b,FE on the run's tension samples
 };
-// For every run with tension samples: (sigma_eff, G_eff) by Ceres through the
-// DEM law, pull-off matched first (weighted), then the tension branch. Runs
-// without tension are skipped. `options` as for build_law_tables.
+// For every run with tension samples: sigma_eff = F_b,FE/(pi a_FE(h_max)^2)
+// (the law's pull-off is the FE's), G_eff by Ceres through the DEM law on the
+// tension branch. Runs without tension are skipped. `options` as for
+// build_law_tables.
 std::vector<LawBondFit> fit_law_bond(const std::vector<io::FeRun>& runs, const std::vector<UnloadingFit>& fits,
                                      const LawFitOptions& options);
 

@@ -24,25 +24,39 @@ std::string format(double x) {
 // One column of a run's virgin loading, y(x) with x = h/R, for samples with y > 0.
 struct Samples {
   std::vector<double> ln_x, ln_y;
+  std::vector<std::size_t> index;  // the samples' rows in the run
 };
 
-// min_log_slope > 0: a sample is kept only when the column grew by at least
+// The run's rows in `order` (h increasing), y > 0. min_log_slope > 0: a
+// sample is kept only when the column grew by at least
 // (x / x_kept)^min_log_slope since the last kept one (lagging_radius_slope).
-Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale,
-                        double min_log_slope = 0) {
+Samples increasing_samples(const io::FeRun& run, const std::vector<std::size_t>& order,
+                           const std::vector<double>& values, double scale, double min_log_slope) {
   Samples s;
   double x_previous = 0;
-  for (std::size_t i = 0; i < run.h_m.size(); ++i) {
-    if (run.phase[i] != static_cast<int>(io::FePhase::load)) continue;
+  for (const std::size_t i : order) {
     const double x = run.h_m[i] / run.radius_m;
     if (!(x > x_previous) || !(values[i] > 0)) continue;  // h = 0, repeated steps, no contact yet
     const double ln_x = std::log(x), ln_y = std::log(values[i] / scale);
     if (!s.ln_x.empty() && ln_y - s.ln_y.back() < min_log_slope * (ln_x - s.ln_x.back())) continue;  // lagging
     s.ln_x.push_back(ln_x);
     s.ln_y.push_back(ln_y);
+    s.index.push_back(i);
     x_previous = x;
   }
   return s;
+}
+
+std::vector<std::size_t> rows_of(const io::FeRun& run, io::FePhase phase) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < run.h_m.size(); ++i)
+    if (run.phase[i] == static_cast<int>(phase)) rows.push_back(i);
+  return rows;
+}
+
+Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale,
+                        double min_log_slope = 0) {
+  return increasing_samples(run, rows_of(run, io::FePhase::load), values, scale, min_log_slope);
 }
 
 // The FE contact radius (fem: the outermost zero of the gap along the surface)
@@ -56,11 +70,10 @@ Samples loading_samples(const io::FeRun& run, const std::vector<double>& values,
 // where the elastic pressure is capped, so a sample that grew by less than
 // h^{1/4} (half of the smallest physical exponent) since the last kept one is
 // lagging and is left out: the law's a_L(h) runs through the steps' leading
-// corners. On a smooth a(h) (the stand-in solver) every sample is kept. Why it
-// matters: the law's pull-off is sigma_eff pi a_L(h_max)^2, and on the nodes
-// between runs a plateau's a_L put the held-out pull-off 12 % off the FE's
-// (coarse mesh, h_max/R 0.17 between 0.1 and 0.3; 0.24 % without the lagging
-// samples: calibrate/README.md).
+// corners. On a smooth a(h) (the stand-in solver) every sample is kept. a_L
+// is the DEM's contact radius (Mindlin k_t = 8 G* a, the bond's area for its
+// energy); the pull-off is not read from it but from the FE's own bonded
+// radius, plateaus included (Column::bonded_radius, build_law_tables).
 constexpr double lagging_radius_slope = 0.25;
 
 // Log-log linear between samples; below the first, the small-h power law
@@ -77,7 +90,10 @@ double interpolate(const Samples& s, double x, double low_power,
   return std::exp(s.ln_y[k - 1] + t * (s.ln_y[k] - s.ln_y[k - 1]));
 }
 
-enum class Column { force, radius };
+// radius: the contact edge of the continuum (the lagging FE radii left out,
+// for the law's a_L); bonded_radius: the FE's own contact radius, every
+// sample, plateaus included: the area the FE's cohesive zone bonds at h_max.
+enum class Column { force, radius, bonded_radius };
 
 // The column at x from the shallowest run that reaches x (finest load steps
 // there), or the deepest run beyond them all.
@@ -85,8 +101,9 @@ double fe_loading(const std::vector<io::FeRun>& runs, double x, Column column, d
   for (std::size_t j = 0; j < runs.size(); ++j) {
     const io::FeRun& run = runs[j];
     if (run.h_max_over_R * (1 + 1e-12) < x && j + 1 < runs.size()) continue;
-    const Samples s = column == Column::force ? loading_samples(run, run.F_N, force_scale * run.radius_m * run.radius_m)
-                                              : loading_samples(run, run.a_m, run.radius_m, lagging_radius_slope);
+    const Samples s = column == Column::force    ? loading_samples(run, run.F_N, force_scale * run.radius_m * run.radius_m)
+                      : column == Column::radius ? loading_samples(run, run.a_m, run.radius_m, lagging_radius_slope)
+                                                 : loading_samples(run, run.a_m, run.radius_m);
     if (s.ln_x.size() < 2) {
       if (j + 1 < runs.size()) continue;  // too few samples with contact: a deeper run has more
       throw io::InputError("FE run at h_max/R = " + format(run.h_max_over_R) + " has fewer than 2 loading samples with " +
@@ -301,6 +318,25 @@ double fe_contact_radius_over_R(const std::vector<io::FeRun>& runs, double x) {
   return fe_loading(runs, x, Column::radius, 1.0);
 }
 
+double fe_bonded_radius_over_R(const std::vector<io::FeRun>& runs, double x) {
+  return fe_loading(runs, x, Column::bonded_radius, 1.0);
+}
+
+std::vector<std::size_t> fe_contact_edge_samples(const io::FeRun& run, io::FePhase phase) {
+  if (phase == io::FePhase::tension) return {};
+  // fem's radius is the outermost penetrating point: at or inside the
+  // continuum edge on unloading too, touching it just before the edge leaves
+  // that point. So unloading is the same staircase read in increasing h, whose
+  // first sample of each step is the last one before a step down. (Measured,
+  // medium mesh, held-out h_max/R 0.0119: 0.104 with these samples, 0.128 with
+  // the first after each step down, 0.130 with all.)
+  std::vector<std::size_t> rows = rows_of(run, phase);
+  if (phase == io::FePhase::unload) std::reverse(rows.begin(), rows.end());
+  std::vector<std::size_t> kept = increasing_samples(run, rows, run.a_m, run.radius_m, lagging_radius_slope).index;
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
 io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::vector<UnloadingFit>& fits,
                                const LawFitOptions& o) {
   if (runs.empty() || runs.size() != fits.size()) throw io::InputError("contact-law fit: no FE runs to build tables from");
@@ -330,12 +366,22 @@ io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::ve
     t.unloading_force_exponent.push_back(across_runs(fits, x, [](const UnloadingFit& f) { return f.force_exponent; }));
     t.unloading_radius_exponent.push_back(across_runs(fits, x, [](const UnloadingFit& f) { return f.radius_exponent; }));
     const double area_over_R2 = M_PI * a * a;
-    double strength = o.bond_strength_Pa, energy = o.bond_energy_J_per_m2;
+    double strength = o.bond_strength_Pa, energy = o.bond_energy_J_per_m2, bonded_area_over_R2 = area_over_R2;
     if (!o.bond_at_runs.empty()) {
+      // F_b = sigma_eff pi a_FE(h_max)^2: the FE bonds the area it had in
+      // contact at h_max, whose radius moves in steps of one surface
+      // quadrature point (loading_samples), so F_b,FE jumps with it while
+      // F_b,FE/(pi a_FE^2) is smooth in ln h_max (medium mesh: 1.63 -> 1.55
+      // MPa over h_max/R 0.009-0.5, within 1 % of a smooth trend; F_b/h_max
+      // scatters by +-25 %; with a_L instead the held-out pull-off was 10-16 %
+      // off: bench/calibrate/README.md). At a run's node the area is that
+      // run's own, so the law's pull-off is the FE's there.
       strength = across(o.bond_at_runs, x, [](const BondAtRun& b) { return b.strength_Pa; });
       energy = across(o.bond_at_runs, x, [](const BondAtRun& b) { return b.energy_J_per_m2; });
+      const double a_b = fe_loading(runs, x, Column::bonded_radius, 1.0);
+      bonded_area_over_R2 = M_PI * a_b * a_b;
     }
-    t.pull_off_force.push_back(strength * area_over_R2 / o.reference_stress_Pa);
+    t.pull_off_force.push_back(strength * bonded_area_over_R2 / o.reference_stress_Pa);
     t.bond_energy_J_per_m2.push_back(energy);
     t.tangential_bond_force.push_back(o.tangential_bond_strength_Pa * area_over_R2 / o.reference_stress_Pa);
   }

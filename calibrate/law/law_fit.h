@@ -19,8 +19,11 @@
 //    reproduces each run's fit exactly), held constant outside the runs;
 //  * bond: F_b = sigma_b pi a_L(h_max)^2, work G_b per unit area, tangential
 //    tau_b pi a_L^2 (the strength-controlled bond of Olsson & Larsson 2015, sec. 4);
-//    with bonded FE runs sigma_b and G_b are effective values per run
-//    (bond_at_runs, fitted by calibrate/law/bond_fit.h).
+//    with bonded FE runs (bond_at_runs, calibrate/law/bond_fit.h) F_b =
+//    sigma_eff pi a_FE(h_max)^2 on the FE's own bonded radius (every FE
+//    sample, fe_bonded_radius_over_R) with sigma_eff = F_b,FE/(pi a_FE^2) per
+//    run, so the law's pull-off is the FE's at every fitted run; G_eff per
+//    run from the tension branch.
 #include <string>
 #include <vector>
 
@@ -50,8 +53,9 @@ struct UnloadingFit {
 // Needs a run with loading (ending at h_max) and at least two unloading samples.
 UnloadingFit fit_unloading(const io::FeRun& run);
 
-// The law's bond at one FE run's h_max/R: effective strength (F_b = sigma_eff
-// pi a_L(h_max)^2) and work of separation per bonded area (calibrate/law/bond_fit.h).
+// The law's bond at one FE run's h_max/R: effective strength over the FE's
+// bonded area (F_b = sigma_eff pi a_FE(h_max)^2, a_FE = fe_bonded_radius_over_R)
+// and work of separation per area pi a_L(h_max)^2 (calibrate/law/bond_fit.h).
 struct BondAtRun {
   double h_max_over_R = 0, strength_Pa = 0, energy_J_per_m2 = 0;
 };
@@ -78,5 +82,20 @@ io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::ve
 
 // a_L/R on the FE virgin loading at h/R = x: interpolated as the tables are.
 double fe_contact_radius_over_R(const std::vector<io::FeRun>& runs, double x);
+// The FE's own contact radius a_FE/R at h/R = x on virgin loading, every
+// sample kept (the radius the FE run to h_max = x bonds; at a run's h_max its
+// last loading sample), from the shallowest run that reaches x.
+double fe_bonded_radius_over_R(const std::vector<io::FeRun>& runs, double x);
+
+// The rows of `run` on `phase` whose FE contact radius is the contact edge,
+// selected as a_L's samples are (law_fit.cpp, lagging_radius_slope): fem's
+// radius moves one surface quadrature point at a time and sits still in
+// between, lagging the continuum edge, so only the sample right after each
+// step is the edge. Loading and reloading: the first sample of each step up
+// (the leading corners a_L runs through); unloading: the same staircase read
+// in increasing h (the radius is the outermost penetrating point, at or inside
+// the edge both ways), i.e. the last sample before each step down. Tension:
+// none (no compressive contact edge). In row order.
+std::vector<std::size_t> fe_contact_edge_samples(const io::FeRun& run, io::FePhase phase);
 
 }  // namespace greenbody::calibrate

@@ -83,6 +83,7 @@ class BatchEvaluator : public ceres::EvaluationCallback {
     }
     const auto curves = model_.run(batch);
     runs_ += static_cast<int>(batch.size());
+    if (!jacobians && !at_solution_) candidate_ = points.front();
     predictions_.assign(points.size(), {});
     for (std::size_t p = 0; p < points.size(); ++p)
       for (std::size_t t = 0; t < tests_.size(); ++t)
@@ -93,6 +94,14 @@ class BatchEvaluator : public ceres::EvaluationCallback {
   // predictions at the point (p = 0), or at x +- step e_free[j] (p = 1 + 2j, 2 + 2j).
   const std::vector<double>& prediction(std::size_t p, std::size_t test) const { return predictions_[p][test]; }
   int runs() const { return runs_; }
+  // The largest |ln p_candidate - ln p| of the last trust-region candidate
+  // (residuals only) from the point x (the accepted one); +inf before any.
+  double largest_change_of_candidate(const double* x) const {
+    if (candidate_.empty()) return std::numeric_limits<double>::infinity();
+    double change = 0;
+    for (int k = 0; k < n_; ++k) change = std::max(change, std::abs(candidate_[static_cast<std::size_t>(k)] - x[k]));
+    return change;
+  }
   // The per-test residuals at the solution (after Ceres): the model at x, once more.
   void evaluate_at_solution() {
     at_solution_ = true;
@@ -144,6 +153,7 @@ class BatchEvaluator : public ceres::EvaluationCallback {
   const MaterialFitOptions& options_;
   const std::vector<int>& free_;
   std::vector<std::vector<std::vector<double>>> predictions_;
+  std::vector<double> candidate_;
   bool have_jacobians_ = false;
   bool at_solution_ = false;
   int runs_ = 0;
@@ -198,6 +208,14 @@ class TestResiduals : public ceres::CostFunction {
 // solution. (On the bundled coarse fit, 2026-12-13, the step to go stayed at
 // 0.88-0.89 SE from iteration 4 on while every Gauss-Newton candidate was
 // rejected: the FE cost is not smooth on that scale; bench/calibrate/README.md.)
+// Such a tail ends by the rejected-step rule: a rejected candidate that moves
+// no parameter by more than parameter_tolerance stops the fit at the accepted
+// point. Levenberg-Marquardt only shrinks its trust region after a rejection
+// (the step length falls monotonically as the damping grows; Nocedal & Wright
+// 2006, sec. 4.3, 10.3) until it accepts a step from this same point, so whatever
+// step it takes next is shorter still and would stop the fit by the parameter
+// rule; the candidates in between only cost FE runs. (The accepted step before
+// them was longer than the tolerance: otherwise the parameter rule had fired.)
 class Convergence : public ceres::IterationCallback {
  public:
   Convergence(const double* x, const PlateMaterial& base, const MaterialFitOptions& options,
@@ -218,8 +236,22 @@ class Convergence : public ceres::IterationCallback {
     }
     if (s.iteration > 0 && !s.step_is_successful) {
       ++rejected_;
-      return ceres::SOLVER_CONTINUE;
+      ++rejected_in_a_row_;
+      // x_ holds the accepted point again (update_state_every_iteration).
+      const double candidate_change = evaluator_.largest_change_of_candidate(x_);
+      if (!options_.stop_on_small_rejected_steps || !(candidate_change < options_.parameter_tolerance))
+        return ceres::SOLVER_CONTINUE;
+      char why[256];
+      std::snprintf(why, sizeof why,
+                    "converged: the rejected candidate's largest relative parameter change %.3g < "
+                    "parameter_tolerance %.3g (iteration %d, %d candidate%s rejected since the last accepted step)",
+                    candidate_change, options_.parameter_tolerance, s.iteration, rejected_in_a_row_,
+                    rejected_in_a_row_ == 1 ? "" : "s");
+      reason_ = why;
+      if (options_.verbose) std::printf("fit: %s\n", why);
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
+    rejected_in_a_row_ = 0;
     // Ceres evaluated the Jacobian at an accepted point (and at the start)
     // before calling back: the step still to go is known without a model run.
     const double step_to_go =
@@ -267,7 +299,7 @@ class Convergence : public ceres::IterationCallback {
   const BatchEvaluator& evaluator_;
   double previous_[max_parameters];
   std::string reason_;
-  int rejected_ = 0;
+  int rejected_ = 0, rejected_in_a_row_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
@@ -374,43 +406,56 @@ std::vector<double> candidate_costs(const std::vector<PlateTest>& tests, PlateTe
 
 }  // namespace
 
-J2Material best_start_on_grid(const std::vector<PlateTest>& tests, PlateTestModel& model, const J2Material& guess,
-                              const MaterialFitOptions& options) {
-  // The closed-form guess of sigma_y0 and H leans on the small-deformation
-  // plate solution (mean pressure 3 sigma at a/R -> 0); at h/D ~ 0.15 the mean
-  // pressure falls with a/R and hides the hardening (H comes out near zero).
-  // A 3 x 3 grid of FE runs around it (sigma_y0 x {0.7, 1, 1.4},
-  // H = sigma_y0 x {0.1, 1, 10}), one batch, picks the start of the local
-  // Levenberg-Marquardt search. The porous granule's alpha is not given by a
-  // closed form: each grid point at alpha 0.5 and 1.5 (p_c/Y = 2.1 and 0.75),
-  // unless the case sets the start.
+namespace {
+
+// The closed-form guess of sigma_y0 and H leans on the small-deformation
+// plate solution (mean pressure 3 sigma at a/R -> 0); at h/D ~ 0.15 the mean
+// pressure falls with a/R and hides the hardening (H comes out near zero).
+// A 3 x 3 grid of FE runs around it (sigma_y0 x {0.7, 1, 1.4},
+// H = sigma_y0 x {0.1, 1, 10}), one batch, picks the start of the local
+// Levenberg-Marquardt search. The porous granule's alpha is not given by a
+// closed form: each grid point at alpha 0.5 and 1.5 (p_c/Y = 2.1 and 0.75),
+// unless the case sets the start. The guess itself comes first.
+std::vector<PlateMaterial> start_grid(const PlateMaterial& guess, const MaterialFitOptions& options) {
   std::vector<double> alphas = {guess.yield_surface_alpha};
   if (guess.model == MaterialModel::deshpande_fleck && !(options.yield_surface_alpha > 0)) alphas = {0.5, 1.5};
-  std::vector<J2Material> candidates = {guess};
+  std::vector<PlateMaterial> candidates = {guess};
   for (const double alpha : alphas)
     for (const double fs : {0.7, 1.0, 1.4})
       for (const double fh : {0.1, 1.0, 10.0}) {
-        J2Material m = guess;
+        PlateMaterial m = guess;
         m.yield_stress = fs * guess.yield_stress;
         m.hardening_modulus = fh * guess.yield_stress;
         m.yield_surface_alpha = alpha;
         candidates.push_back(m);
       }
-  const std::vector<double> costs = candidate_costs(tests, model, candidates, options.huber_scale);
+  return candidates;
+}
+
+// The index of the lowest cost (the first of equals), a line per candidate.
+std::size_t lowest_cost(const std::vector<PlateMaterial>& candidates, const std::vector<double>& costs, bool verbose) {
   std::size_t best = 0;
-  double best_cost = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < candidates.size(); ++k) {
-    const double cost = costs[k];
-    if (options.verbose) {
-      std::printf("start %zu  cost %.5e  E %.4e  sigma_y0 %.4e  H %.4e", k, cost, candidates[k].youngs_modulus,
+    if (verbose) {
+      std::printf("start %zu  cost %.5e  E %.4e  sigma_y0 %.4e  H %.4e", k, costs[k], candidates[k].youngs_modulus,
                   candidates[k].yield_stress, candidates[k].hardening_modulus);
-      if (guess.model == MaterialModel::deshpande_fleck) std::printf("  alpha %.4g", candidates[k].yield_surface_alpha);
+      if (candidates[k].model == MaterialModel::deshpande_fleck)
+        std::printf("  alpha %.4g", candidates[k].yield_surface_alpha);
       std::printf("\n");
     }
-    if (cost < best_cost) best = k, best_cost = cost;
+    if (costs[k] < costs[best] || std::isnan(costs[best])) best = k;
   }
   std::fflush(stdout);
-  return candidates[best];
+  return best;
+}
+
+}  // namespace
+
+J2Material best_start_on_grid(const std::vector<PlateTest>& tests, PlateTestModel& model, const J2Material& guess,
+                              const MaterialFitOptions& options) {
+  const std::vector<PlateMaterial> candidates = start_grid(guess, options);
+  return candidates[lowest_cost(candidates, candidate_costs(tests, model, candidates, options.huber_scale),
+                                options.verbose)];
 }
 
 MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestModel& model,
@@ -474,6 +519,7 @@ MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestMod
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   result.termination = convergence.reason().empty() ? summary.message : convergence.reason();
+  result.converged = !convergence.reason().empty() || summary.termination_type == ceres::CONVERGENCE;
   result.iterations = static_cast<int>(summary.iterations.size());
   result.rejected_steps = convergence.rejected_steps();
   result.final_cost = summary.final_cost;
@@ -526,15 +572,22 @@ MaterialFitResult fit_material(const std::vector<PlateTest>& tests, PlateTestMod
     if (is_free) {
       const double log_variance = scale * cov[static_cast<std::size_t>(k * n_parameters + k)];
       p.identifiable = have_covariance && !(alpha_held && k == alpha_index);
-      // A parameter the tests do not fix to within a factor e (standard error
-      // of its logarithm above 1) is not determined by them either.
-      if (p.identifiable && porous && k == alpha_index && log_variance > 1.0) {
-        p.identifiable = false;
-        result.identifiable = false;
-        result.identifiability_note = "yield_surface_alpha is not identifiable: its standard error exceeds its value "
-                                      "(the tests do not fix it to within a factor e)";
-      }
       p.standard_error = p.identifiable ? p.value * std::sqrt(log_variance) : std::numeric_limits<double>::infinity();
+      // A parameter the tests do not fix to within a factor e (standard error
+      // of its logarithm above 1: to first order SE > value) is not determined
+      // by them either, whichever it is (a stand-in fit gave H = 3.67e5 +-
+      // 8.76e5 Pa). Its standard error stays: it says how little is known.
+      if (p.identifiable && log_variance > 1.0) {
+        p.identifiable = false;
+        if (result.identifiable) result.identifiability_note.clear();
+        result.identifiable = false;
+        char why[256];
+        std::snprintf(why, sizeof why,
+                      "%s%s is not identifiable: its standard error %.3g exceeds its value %.3g (the tests do not fix "
+                      "it to within a factor e)",
+                      result.identifiability_note.empty() ? "" : "; ", p.name.c_str(), p.standard_error, p.value);
+        result.identifiability_note += why;
+      }
     }
     result.parameters.push_back(p);
   }
@@ -587,10 +640,16 @@ ModelComparison compare_models(const std::vector<PlateTest>& tests, PlateTestMod
   PlateMaterial start = j2_start;
   start.model = MaterialModel::j2;
   c.j2 = fit_material(tests, model, start, o);
-  // The porous fit starts from the J2 one (alpha -> 0 is J2 with the same Y):
-  // its E, sigma_y0, H at the better of alpha 0.5 and 1.5 (or the case's
-  // alpha), one batch. Near-J2 data then cost few iterations; porous data move
-  // alpha and sigma_y0 from there.
+  // Two kinds of start for the porous fit, their costs in one batch, the fit
+  // from the lowest: (a) the J2 fit's E, sigma_y0, H at alpha 0.5 and 1.5 (or
+  // the case's alpha): alpha -> 0 is J2 with the same Y, so near-J2 data cost
+  // few iterations from there; (b) the porous start grid around the
+  // closed-form guess (start_grid, as fit.model = deshpande_fleck starts), for
+  // porous data where J2 has mimicked the pressure-dependent softening by a
+  // low yield stress. (Measured 2026-12-13 on the coarse greenbody-fem DF
+  // curves of FemPorousRecovery, max_iterations 6: (a) won, cost 1.41e4
+  // against 2.30e4; the closed-form sigma_y0 of porous data, 1.30 MPa for a
+  // true 5 MPa, puts the whole grid too low.)
   o.model = MaterialModel::deshpande_fleck;
   PlateMaterial porous = c.j2.material;
   porous.model = MaterialModel::deshpande_fleck;
@@ -601,10 +660,26 @@ ModelComparison compare_models(const std::vector<PlateTest>& tests, PlateTestMod
     porous.yield_surface_alpha = alpha;
     candidates.push_back(porous);
   }
-  const std::vector<double> costs = candidate_costs(tests, model, candidates, o.huber_scale);
-  const auto best = static_cast<std::size_t>(std::min_element(costs.begin(), costs.end()) - costs.begin());
+  const std::size_t from_j2 = candidates.size();
+  const PlateMaterial porous_guess = initial_guess(tests, o);
+  for (const auto& m : o.start_grid && o.fit_hardening ? start_grid(porous_guess, o)
+                                                       : std::vector<PlateMaterial>{porous_guess})
+    candidates.push_back(m);
   if (o.verbose)
-    std::printf("compare: fitting deshpande_fleck from the j2 fit at alpha %.4g\n", candidates[best].yield_surface_alpha);
+    std::printf("compare: deshpande_fleck starts: 0-%zu from the j2 fit, %zu-%zu the porous start grid\n", from_j2 - 1,
+                from_j2, candidates.size() - 1);
+  const std::vector<double> costs = candidate_costs(tests, model, candidates, o.huber_scale);
+  const std::size_t best = lowest_cost(candidates, costs, o.verbose);
+  const auto other_best = [&](std::size_t first, std::size_t last) {
+    return *std::min_element(costs.begin() + static_cast<std::ptrdiff_t>(first),
+                             costs.begin() + static_cast<std::ptrdiff_t>(last));
+  };
+  c.deshpande_fleck_start = best < from_j2 ? "the j2 fit" : "the porous start grid";
+  if (o.verbose)
+    std::printf("compare: fitting deshpande_fleck from %s at alpha %.4g (start cost %.6g; best start from %s: %.6g)\n",
+                c.deshpande_fleck_start.c_str(), candidates[best].yield_surface_alpha, costs[best],
+                best < from_j2 ? "the porous start grid" : "the j2 fit",
+                best < from_j2 ? other_best(from_j2, candidates.size()) : other_best(0, from_j2));
   c.deshpande_fleck = fit_material(tests, model, candidates[best], o);
   c.bic_j2 = bayesian_information_criterion(c.j2);
   c.bic_deshpande_fleck = bayesian_information_criterion(c.deshpande_fleck);
@@ -615,6 +690,11 @@ ModelComparison compare_models(const std::vector<PlateTest>& tests, PlateTestMod
                 "n = %zu: %s\n",
                 c.bic_j2, c.j2.final_cost, c.j2.free_parameters, c.bic_deshpande_fleck, c.deshpande_fleck.final_cost,
                 c.deshpande_fleck.free_parameters, c.j2.samples, model_name(c.better));
+  if (!c.decisive())
+    std::printf("compare: WARNING: the %s fit did not converge (%s): %s is better at this budget, but not decided; "
+                "raise fit.max_iterations\n",
+                model_name(c.better == MaterialModel::j2 ? MaterialModel::deshpande_fleck : MaterialModel::j2),
+                (c.better == MaterialModel::j2 ? c.deshpande_fleck : c.j2).termination.c_str(), model_name(c.better));
   return c;
 }
 

@@ -49,14 +49,21 @@ struct MaterialFitOptions {
   // uncertainty, so it is not taken (saves its candidate and Jacobian runs).
   // 0: off.
   double step_tolerance = 0.1;
+  // ... or, after a rejected step, the rejected candidate moves no parameter by
+  // more than parameter_tolerance (relative, as above): Levenberg-Marquardt
+  // would only try shorter steps from the accepted point, so the fit ends
+  // there (fit_material). false: off (tests, measurements).
+  bool stop_on_small_rejected_steps = true;
   bool verbose = true;                 // a progress line per iteration
 };
 
 struct FittedParameter {
   std::string name, unit;
   double initial = 0, value = 0;
-  double standard_error = 0;   // +inf: not identifiable; 0: held fixed
+  double standard_error = 0;   // +inf: no covariance for it (rank deficient); 0: held fixed
   bool fitted = true;
+  // false when fitted and the Jacobian is rank deficient in it, or its
+  // standard error exceeds its value (SE of ln(value) > 1)
   bool identifiable = true;
 };
 
@@ -81,6 +88,7 @@ struct MaterialFitResult {
   int rejected_steps = 0;        // Levenberg-Marquardt candidates rejected (each cost one model point, no Jacobian)
   int model_runs = 0;
   std::string termination;   // why the fit stopped (our convergence test or Ceres' message)
+  bool converged = false;    // a convergence test stopped it (not max_iterations, time or failure)
 };
 
 // Physically based start: Storåkers' fully plastic plate contact (each plate
@@ -116,12 +124,20 @@ struct ModelComparison {
   MaterialFitResult j2, deshpande_fleck;
   double bic_j2 = 0, bic_deshpande_fleck = 0;
   MaterialModel better = MaterialModel::j2;
+  std::string deshpande_fleck_start;  // where the porous fit started: "the j2 fit" or "the porous start grid"
+  // Only a converged losing fit decides the ranking: an unconverged fit's cost
+  // is an upper bound of what that model can do, so losing with it proves
+  // nothing (the winner's fit need not have converged: more iterations could
+  // only widen its lead).
+  bool decisive() const { return (better == MaterialModel::j2 ? deshpande_fleck : j2).converged; }
   const MaterialFitResult& best() const { return better == MaterialModel::j2 ? j2 : deshpande_fleck; }
 };
 double bayesian_information_criterion(const MaterialFitResult& fit);
 // options.model is ignored: both are fitted, J2 from its automatic start (or
-// j2_start), the porous granule from the J2 fit's E, sigma_y0, H at the better
-// of alpha 0.5 and 1.5 (or options.yield_surface_alpha).
+// j2_start), the porous granule from the lowest-cost start of the J2 fit's E,
+// sigma_y0, H at alpha 0.5 and 1.5 (or options.yield_surface_alpha) and the
+// porous start grid (best_start_on_grid's candidates for the porous guess),
+// all evaluated in one batch.
 ModelComparison compare_models(const std::vector<PlateTest>& tests, PlateTestModel& model,
                                const MaterialFitOptions& options);
 ModelComparison compare_models(const std::vector<PlateTest>& tests, PlateTestModel& model,

@@ -3,6 +3,7 @@
 #include <malloc.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -164,12 +165,18 @@ int run_bench_compact(const config::Case& c, const io::OutputDir& out, const std
     output_seconds += std::chrono::duration<double>(clock::now() - a).count();
   };
   timed_record(0);
-  for (long step = 1; step <= steps; ++step) {
+  // The steps up to the next report (or the start of the dense phase) in one
+  // Engine::run: one OpenMP team for all of them (a fork and join per list
+  // rebuild, not per step).
+  for (long step = 1; step <= steps;) {
     if (step == dense_from + 1) dense_start = clock::now();
-    engine.step();
-    if (step % report == 0 || step == steps) {
-      if (step == steps) dense_seconds = std::chrono::duration<double>(clock::now() - dense_start).count();
-      timed_record(step);
+    long last = std::min(steps, (step + report - 1) / report * report);
+    if (step <= dense_from) last = std::min(last, dense_from);
+    engine.run(last - step + 1);
+    step = last + 1;
+    if (last % report == 0 || last == steps) {
+      if (last == steps) dense_seconds = std::chrono::duration<double>(clock::now() - dense_start).count();
+      timed_record(last);
     }
   }
   const double loop_seconds = elapsed() - output_seconds;

@@ -69,10 +69,11 @@ int run_law_test(const config::Case& c, const io::OutputDir& out, const std::str
   csv.comment("greenbody-dem law-test, law.family = " + law.family() + "; " + law_test_columns_doc());
   double F_max = 0, pull_off = 0;
   int breaks = 0, first_break = -1;
+  const auto z = [](double x) { return x == 0 ? 0.0 : x; };  // -0 (e.g. no tangential force, negated) as 0
   for (const auto& r : records) {
-    csv.row({r.step, r.time, r.approach, r.tangential_displacement, r.response.normal_force,
-             r.response.tangential_force.x(), r.response.contact_radius, branch_name(r.response.branch), r.h_max,
-             r.residual_approach, bond_name(r.bond), r.response.tangential_cap});
+    csv.row({r.step, z(r.time), z(r.approach), z(r.tangential_displacement), z(r.response.normal_force),
+             z(r.response.tangential_force.x()), z(r.response.contact_radius), branch_name(r.response.branch),
+             z(r.h_max), z(r.residual_approach), bond_name(r.bond), z(r.response.tangential_cap)});
     F_max = std::max(F_max, r.response.normal_force);
     pull_off = std::max(pull_off, -r.response.normal_force);
     if (r.response.bond_broke && breaks++ == 0) first_break = r.step;

@@ -142,8 +142,10 @@ void ContactLists::build(const Particles& particles, const std::vector<Wall>& wa
 void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_setting, double skin, bool parallel) {
   const std::size_t n = P.size();
   // By value: the candidate loop below stores into its buffers, and through a
-  // reference the box would be re-read after every store.
+  // reference the box would be re-read after every store. FastBox: the same
+  // minimum image with one test per component (periodic_box.h).
   const PeriodicBox box = box_setting;
+  const FastBox fast_box(box);
   const double cutoff = 2.0 * P.largest_radius() + skin;
   const int team = team_for(parallel);
   const Vec3* const position = P.position.data();
@@ -255,7 +257,7 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
           const Index j = members[m];
           if (j <= i) continue;
           const double reach = Ri + radius[j] + skin;
-          if (box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
+          if (fast_box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
         }
       // A bonded contact stays a candidate however far it has opened: its
       // bond is the law's to break, not the list's to forget.

@@ -38,42 +38,6 @@ inline ContactKinematics contact_kinematics(double approach, const Vec3& normal,
   return k;
 }
 
-// PeriodicBox::minimum_image and wrap with the box's half lengths held by
-// value: the force loop and the drift call them for every candidate pair and
-// particle, and through a reference to the settings they would be re-read
-// after every store (the compiler cannot rule out aliasing). The same
-// arithmetic, so the same results bit for bit, with fewer tests per call: an
-// open direction gets half = +inf and lower bound -inf (never shifted, no
-// flag to test), and one |d| > L/2 test per component selects the shift
-// d - copysign(L, d) (= d - L or d + L, exactly). A branch, not a select:
-// the shifts are rare and well predicted.
-struct FastBox {
-  explicit FastBox(const PeriodicBox& box) {
-    constexpr double inf = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 3; ++k) {
-      const bool p = box.periodic[k];
-      length[k] = p ? box.length[k] : 0.0;
-      half[k] = p ? 0.5 * box.length[k] : inf;
-      upper[k] = p ? box.length[k] : inf;
-      lower[k] = p ? 0.0 : -inf;
-    }
-  }
-  Vec3 minimum_image(Vec3 d) const {
-    for (int k = 0; k < 3; ++k)
-      if (std::abs(d[k]) > half[k]) d[k] -= std::copysign(length[k], d[k]);
-    return d;
-  }
-  void wrap(Vec3& x) const {
-    for (int k = 0; k < 3; ++k) {
-      if (x[k] >= upper[k])
-        x[k] -= length[k];
-      else if (x[k] < lower[k])
-        x[k] += length[k];
-    }
-  }
-  double length[3], half[3], upper[3], lower[3];
-};
-
 // A contact whose bodies are apart and that holds no bond: the law would
 // return "separated" and clear the tangential spring; do that without calling
 // it. Once the gap exceeds the skin the contact is forgotten altogether (see
@@ -262,8 +226,27 @@ bool Engine::lists_outdated(double d_p) const {
   return 2.0 * d_p > settings_.skin || d_p + d_w > settings_.skin;
 }
 
-void Engine::step() {
+void Engine::step() { run(1); }
+
+void Engine::run(long steps) {
   if (!ready_) setup();
+  using clock = std::chrono::steady_clock;
+  bool drifted = false;  // the next step's drift is done, its lists rebuilt: forces next
+  while (steps > 0) {
+    const long done = team_steps(steps, drifted);
+    steps -= done;
+    if (steps == 0) break;
+    // The drift of the next step left the lists outdated: rebuild them
+    // outside the team (the build runs its own parallel loops), then go on
+    // with that step's forces.
+    const auto t0 = clock::now();
+    rebuild_lists();
+    phase_seconds_.rebuild += std::chrono::duration<double>(clock::now() - t0).count();
+    drifted = true;
+  }
+}
+
+long Engine::team_steps(long steps, bool drifted) {
   using clock = std::chrono::steady_clock;
   const auto seconds_since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
   auto t0 = clock::now();
@@ -284,71 +267,70 @@ void Engine::step() {
   const double* const inv_I = P.inverse_inertia.data();
   const Vec3* const x_built = built ? lists_.position_at_build_data() : nullptr;
   double* const largest = largest_step_.data();
-  bool outdated = true;
+  long completed = steps;
   if (settings_.track_slip_energy) slip_rows_.assign(2 * n, 0.0);
-  // One team for the whole step (a fork and a join, not one per loop): kick
-  // and drift of each thread's block, measuring how far each particle got
-  // from where the lists were built; then, unless the lists must be rebuilt
-  // (every few tens of steps: done below, outside), the forces at the new
-  // positions and the sums with the closing kick, on the same blocks.
   law_.visit([&](const auto& normal) {
 #pragma omp parallel num_threads(team) if (team > 1)
     {
       const auto [begin, end] = my_rows();
-#pragma omp master
-      for (Wall& wall : walls_) {
-        wall.servo();  // force control: velocity from the last evaluation's force error
-        wall.advance(dt);
-      }
-      double largest_d2 = 0;
-      for (std::size_t i = begin; i < end; ++i) {
-        const Vec3 v_i = v[i] + (half * inv_m[i]) * F[i];
-        v[i] = v_i;
-        w[i] += (half * inv_I[i]) * T[i];
-        Vec3 x_i = x[i] + dt * v_i;
-        box.wrap(x_i);
-        x[i] = x_i;
-        if (built) largest_d2 = std::max(largest_d2, box.minimum_image(x_i - x_built[i]).squaredNorm());
-      }
-      largest[8 * static_cast<std::size_t>(omp_get_thread_num())] = largest_d2;
-#pragma omp barrier
-      // Every thread takes the same decision from the same numbers (no
-      // second barrier to hand it round).
-      double d2 = 0;
-      for (int t = 0; t < omp_get_num_threads(); ++t) d2 = std::max(d2, largest[8 * static_cast<std::size_t>(t)]);
-      const bool rebuild = lists_outdated(std::sqrt(d2));
-#pragma omp master
-      {
-        outdated = rebuild;
-        phase_seconds_.drift += seconds_since(t0);
-        t0 = clock::now();
-      }
-      if (!rebuild) {
+      const int threads = omp_get_num_threads();
+      const int me = omp_get_thread_num();
+      for (long s = 0; s < steps; ++s) {
+        if (s > 0 || !drifted) {
+          // Kick and drift of the thread's block, measuring how far each
+          // particle got from where the lists were built. The walls move on
+          // the master (after its own wall totals of the last step, which
+          // the servo reads).
+          if (me == 0)
+            for (Wall& wall : walls_) {
+              wall.servo();  // force control: velocity from the last evaluation's force error
+              wall.advance(dt);
+            }
+          double largest_d2 = 0;
+          for (std::size_t i = begin; i < end; ++i) {
+            const Vec3 v_i = v[i] + (half * inv_m[i]) * F[i];
+            v[i] = v_i;
+            w[i] += (half * inv_I[i]) * T[i];
+            Vec3 x_i = x[i] + dt * v_i;
+            box.wrap(x_i);
+            x[i] = x_i;
+            if (built) largest_d2 = std::max(largest_d2, box.minimum_image(x_i - x_built[i]).squaredNorm());
+          }
+          largest[8 * static_cast<std::size_t>(me)] = largest_d2;
+          barrier_.wait(threads);
+          // Every thread takes the same decision from the same numbers (no
+          // second barrier to hand it round). A thread rewrites its maximum
+          // only after the next barrier, when every thread has decided.
+          double d2 = 0;
+          for (int t = 0; t < threads; ++t) d2 = std::max(d2, largest[8 * static_cast<std::size_t>(t)]);
+          const bool rebuild = lists_outdated(std::sqrt(d2));
+          if (me == 0) {
+            phase_seconds_.drift += seconds_since(t0);
+            t0 = clock::now();
+            if (rebuild) completed = s;
+          }
+          if (rebuild) break;  // every thread: the lists are rebuilt outside the team
+        }
         contact_forces(normal, dt, begin, end);
-#pragma omp barrier
-#pragma omp master
-        {
+        barrier_.wait(threads);
+        if (me == 0) {
+          // The step's totals while the team sums: they read the slots only.
           phase_seconds_.forces += seconds_since(t0);
+          finish_evaluation();
+          if (!slip_rows_.empty()) std::fill(slip_rows_.begin(), slip_rows_.end(), 0.0);  // the next step's rows
+          time_ += dt;
+          ++steps_;
           t0 = clock::now();
         }
-        sum_forces(half, begin, end);
+        sum_forces(half, begin, end);  // with the closing kick
+        if (me == 0) {
+          phase_seconds_.reduction += seconds_since(t0);
+          t0 = clock::now();
+        }
       }
     }
   });
-  if (outdated) {
-    rebuild_lists();
-    phase_seconds_.rebuild += seconds_since(t0);
-    evaluate(dt, half);  // forces at the new positions, then the closing kick
-  } else {
-    phase_seconds_.reduction += seconds_since(t0);
-    finish_evaluation();
-  }
-  time_ += dt;
-  ++steps_;
-}
-
-void Engine::run(long steps) {
-  for (long s = 0; s < steps; ++s) step();
+  return completed;
 }
 
 void Engine::compute_forces(double interval) { evaluate(interval, 0.0); }
@@ -369,7 +351,7 @@ void Engine::evaluate(double interval, double kick) {
     {
       const auto [begin, end] = my_rows();
       contact_forces(normal, interval, begin, end);
-#pragma omp barrier
+      barrier_.wait(omp_get_num_threads());
 #pragma omp master
       {
         phase_seconds_.forces += seconds_since(t0);
@@ -440,9 +422,11 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
     else return (static_cast<void>(state), false);
   };
   // The law works on a whole ContactHistory: joined from the lists' parts
-  // before, split back after.
+  // before, split back after. Always inlined: called out of line (GCC's
+  // choice, two call sites) the response and history went through memory
+  // on every touching contact.
   const auto evaluate_contact = [&](const ContactPair& pair, const ContactKinematics& kin, ContactState& state,
-                                    ContactBranchCache* cache) {
+                                    ContactBranchCache* cache) __attribute__((always_inline)) {
     ContactHistory history = join_history(state, cached ? cache : nullptr);
     const double spring2_old = slip_rows ? state.tangential_force.squaredNorm() : 0.0;
     const double k_old = state.tangential_stiffness;

@@ -46,6 +46,7 @@
 #include "dem/engine/contact_lists.h"
 #include "dem/engine/particles.h"
 #include "dem/engine/periodic_box.h"
+#include "dem/engine/team_barrier.h"
 #include "dem/engine/time_step.h"
 #include "dem/engine/walls.h"
 #include "dem/law/contact_law.h"
@@ -106,6 +107,9 @@ class Engine {
   // step), builds the lists and evaluates the forces of the initial state
   // (without advancing any tangential spring). Called by the first step().
   void setup();
+  // One step, or `steps` steps on one OpenMP team (a fork and a join per
+  // list rebuild, not per step: the team waits at the engine's own barriers,
+  // team_barrier.h). The same bits either way.
   void step();
   void run(long steps);
 
@@ -218,6 +222,17 @@ class Engine {
   // The result does not depend on the cut: each contact is evaluated once
   // into its slot and each particle sums its slots in list order.
   void evaluate(double interval, double kick);
+  // Up to `steps` steps in one parallel region, two barriers a step (after
+  // the drift: the forces need every position and the rebuild decision every
+  // displacement; after the forces: the sums need every slot). A thread's
+  // next drift needs only its own block's sums, and the master's wall totals,
+  // counters and wall motion need the slots only: no barrier between the sums
+  // and the next step. With `drifted`, the first step's kick and drift are
+  // done (the lists were rebuilt after them) and its forces come first.
+  // Returns the steps completed; fewer than `steps` when the drift of the
+  // next one left the lists outdated (that step then awaits a rebuild and
+  // its forces: team_steps(.., true)).
+  long team_steps(long steps, bool drifted);
   template <class Normal>
   void contact_forces(const Normal& normal, double interval, std::size_t begin, std::size_t end);
   void sum_forces(double kick, std::size_t begin, std::size_t end);
@@ -243,6 +258,7 @@ class Engine {
   std::vector<std::uint32_t> original_index_;  // empty: not renumbered
   std::vector<std::size_t> rows_of_thread_;  // thread t: particles [t], [t + 1)
   std::vector<double> largest_step_;  // per thread, 8 apart (own cache line): squared drift from the build
+  TeamBarrier barrier_;  // the team's waits inside step()/run()/evaluate()
   PhaseSeconds phase_seconds_;
   static constexpr double kNoCap = std::numeric_limits<double>::infinity();
   std::vector<double> force_cap_;  // per granule; empty until one fractures

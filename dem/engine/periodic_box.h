@@ -8,6 +8,8 @@
 // convention (Allen & Tildesley 1987, sec. 1.5.2), valid because the cell
 // list guarantees L >= 3 cutoffs in a periodic direction.
 #include <array>
+#include <cmath>
+#include <limits>
 
 #include "dem/law/contact.h"
 
@@ -48,6 +50,43 @@ struct PeriodicBox {
         x[k] += length[k];
     }
   }
+};
+
+// PeriodicBox::minimum_image and wrap with the box's half lengths held by
+// value: the force loop, the drift and the list build call them for every
+// candidate pair and particle, and through a reference to the settings they
+// would be re-read after every store (the compiler cannot rule out
+// aliasing). The same
+// arithmetic, so the same results bit for bit, with fewer tests per call: an
+// open direction gets half = +inf and lower bound -inf (never shifted, no
+// flag to test), and one |d| > L/2 test per component selects the shift
+// d - copysign(L, d) (= d - L or d + L, exactly). A branch, not a select:
+// the shifts are rare and well predicted.
+struct FastBox {
+  explicit FastBox(const PeriodicBox& box) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      const bool p = box.periodic[k];
+      length[k] = p ? box.length[k] : 0.0;
+      half[k] = p ? 0.5 * box.length[k] : inf;
+      upper[k] = p ? box.length[k] : inf;
+      lower[k] = p ? 0.0 : -inf;
+    }
+  }
+  Vec3 minimum_image(Vec3 d) const {
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(d[k]) > half[k]) d[k] -= std::copysign(length[k], d[k]);
+    return d;
+  }
+  void wrap(Vec3& x) const {
+    for (int k = 0; k < 3; ++k) {
+      if (x[k] >= upper[k])
+        x[k] -= length[k];
+      else if (x[k] < lower[k])
+        x[k] += length[k];
+    }
+  }
+  double length[3], half[3], upper[3], lower[3];
 };
 
 }  // namespace greenbody::dem

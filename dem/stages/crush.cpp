@@ -61,10 +61,16 @@ config::Schema crush_schema() {
       .integer("seed", 1, "seed of the Weibull draws", Range::at_least(0))
       .real("residual_force_fraction", 0.1, "", "a fractured granule's contact forces are capped at this fraction "
             "of its fracture force", Range{0.0, 1.0, false, false})
-      .boolean("from_law_file", false, "take weibull_modulus, the scale, reference size and size exponent "
-               "from /fracture of the compact's contact_law.h5 (law.family = \"tabulated\"); that scale is already "
-               "the criterion value F_eq (calibrate evaluated it on the FE plate stress at the measured fracture "
-               "approach), used as is instead of force_N");
+      .boolean("from_law_file", false, "take the scale, reference size and size exponent (and the Weibull "
+               "modulus, see weibull_modulus_from) from /fracture of the compact's contact_law.h5 (law.family = "
+               "\"tabulated\"); that scale is already the criterion value F_eq (calibrate evaluated it on the FE "
+               "plate stress at the measured fracture approach), used as is instead of force_N")
+      .string("weibull_modulus_from", "law_file_if_identifiable", "with from_law_file: where the Weibull modulus "
+              "comes from. law_file_if_identifiable: the file's, unless calibrate marked it not identifiable "
+              "(/fracture modulus_identifiable = 0: SE/m > 0.3, too few fracture tests), then none (m = 0: every "
+              "granule at the scale, a WARNING says so); law_file: the file's even then (opt-in); case: "
+              "fracture.weibull_modulus of this case",
+              {"law_file_if_identifiable", "law_file", "case"});
   s.table("run", "Time stepping and output")
       .real("time_step_s", 0.0, "s", "dt; 0 = the compact case's rule", Range::at_least(0))
       .real("local_damping", 0.1, "", "Cundall local damping coefficient alpha, 0 = none. Keep it small: its "
@@ -161,6 +167,8 @@ class CrushRun {
     return n;
   }
   std::string csv_name_;
+  std::string command_;
+  stages::LawFileStamp law_stamp_;  // of the compact's law (the crush runs it)
 };
 
 void CrushRun::fields(binary::Writer* w, binary::Reader* rd) {
@@ -181,7 +189,7 @@ void CrushRun::fields(binary::Writer* w, binary::Reader* rd) {
 }
 
 void CrushRun::checkpoint(const std::string& file) {
-  stages::write_checkpoint(out_.path_of("state") / file, {"crush", c_.sha256(), "crush", {}},
+  stages::write_checkpoint(out_.path_of("state") / file, {"crush", c_.sha256(), "crush", {}, law_stamp_},
                            [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, *curve_, *engine_);
   curve_->write(out_.path_of(csv_name_));
 }
@@ -200,8 +208,7 @@ FractureSettings fracture_settings(const config::Case& c, const config::Case& co
   if (c.boolean("fracture.from_law_file")) {
     if (compact.string("law.family") != "tabulated")
       throw case_error(c, "fracture.from_law_file", "needs a compact run with law.family = \"tabulated\"");
-    std::filesystem::path file = compact.string("law.file");
-    if (file.is_relative() && !compact.source().empty()) file = compact.source().parent_path() / file;
+    const std::filesystem::path file = stages::law_file_path(compact);
     const io::LawFile law = io::read_law_file(file);
     const io::FractureModel& m = law.fracture;
     if (m.criterion != fracture_criterion_name || m.scale_units != "N" || !(m.scale > 0) ||
@@ -212,9 +219,29 @@ FractureSettings fracture_settings(const config::Case& c, const config::Case& co
                            "set fracture.from_law_file = false and give fracture.force_N)");
     f.force = m.scale;
     f.measure = ThresholdMeasure::equivalent_plate_force;
-    f.weibull_modulus = m.weibull_modulus;
     f.reference_radius = 0.5 * m.reference_diameter_m;
     f.size_exponent = m.size_exponent;
+    // A modulus fitted to a few tests is mostly noise (m = 39 +- 19 from the
+    // bundled 3 tests, true 8) and its MLE is biased high, i.e. toward equal
+    // thresholds: the scale is used, the modulus only if identifiable or asked for.
+    const std::string& from = c.string("fracture.weibull_modulus_from");
+    char se[32];
+    std::snprintf(se, sizeof se, "%.3g", m.modulus_relative_standard_error);
+    if (from == "case") {
+      f.weibull_modulus_source = "case (fracture.weibull_modulus_from = \"case\")";
+    } else if (m.modulus_identifiable || from == "law_file") {
+      f.weibull_modulus = m.weibull_modulus;
+      f.weibull_modulus_source = m.modulus_identifiable
+                                     ? "law file"
+                                     : "law file, not identifiable (SE/m = " + std::string(se) +
+                                           "; fracture.weibull_modulus_from = \"law_file\")";
+    } else {
+      f.weibull_modulus = 0;
+      f.weibull_modulus_source = "none: the law file's m = " + io::json_number(m.weibull_modulus) +
+                                 " is not identifiable (SE/m = " + se +
+                                 " > 0.3); every granule at the scale. Set fracture.weibull_modulus_from = "
+                                 "\"case\" and fracture.weibull_modulus, or \"law_file\" to use it anyway";
+    }
   }
   return f;
 }
@@ -228,7 +255,12 @@ using stages::largest_cluster;
 void CrushRun::set_up() {
   const auto state = compact_dir_ / "state" / "eject.ckpt";
   Engine& e = *engine_;
-  const stages::CheckpointHeader h = stages::read_checkpoint(state, {"compact", "", "", {}}, nullptr, nullptr, &e);
+  const stages::CheckpointHeader h =
+      stages::read_checkpoint(state, {"compact", "", "", {}, law_stamp_}, nullptr, nullptr, &e);
+  if (print_ && h.law.sha256.empty() && !law_stamp_.sha256.empty())
+    std::printf("crush: WARNING: %s records no law file (an older checkpoint): cannot check that %s is the law the "
+                "compact was made with\n",
+                state.c_str(), law_stamp_.path.c_str());
   if (h.specimen.size() != 2)
     throw io::InputError(state.string() + ": holds no ejected compact (run greenbody-dem compact with all four "
                                           "stages)");
@@ -305,7 +337,9 @@ void CrushRun::set_up() {
   try {
     e.set_time_step(dt);
   } catch (const std::invalid_argument& error) {
-    throw case_error(c_, "run.time_step_s", error.what());
+    // crush run.time_step_s = 0: the compact's rule, from its effective case.
+    if (c_.real("run.time_step_s") > 0) throw stages::time_step_error(c_, command_, error.what());
+    throw stages::time_step_error(compact_case(), "", error.what());
   }
   r_.initial_intact_bonds = e.intact_bonds();
   initial_bond_breaks_ = e.bond_breaks();
@@ -317,7 +351,11 @@ void CrushRun::set_up() {
         bonded_second_.push_back(static_cast<long>(L.partner(entry)));
       }
   try {
-    fracture_ = GranuleFracture(fracture_settings(c_, compact_case()), P.radius, e.law());
+    const FractureSettings settings = fracture_settings(c_, compact_case());
+    if (print_ && settings.enabled && settings.weibull_modulus_source.rfind("none", 0) == 0)
+      std::printf("crush: WARNING: fracture.from_law_file: Weibull modulus %s\n",
+                  settings.weibull_modulus_source.c_str());
+    fracture_ = GranuleFracture(settings, P.radius, e.law());
   } catch (const std::invalid_argument& error) {
     throw case_error(c_, c_.boolean("fracture.from_law_file") ? "fracture.from_law_file" : "fracture.force_N",
                      error.what());
@@ -329,7 +367,7 @@ void CrushRun::restore() {
   const auto path = out_.path_of("state") / "last.ckpt";
   fracture_ = GranuleFracture(fracture_settings(c_, compact_case()));  // its thresholds: from the checkpoint
   const stages::FieldVisitor visitor = [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); };
-  stages::read_checkpoint(path, {"crush", c_.sha256(), "", {}}, visitor, curve_.get(), engine_.get());
+  stages::read_checkpoint(path, {"crush", c_.sha256(), "", {}, law_stamp_}, visitor, curve_.get(), engine_.get());
   const double dt = c_.real("run.time_step_s") > 0 ? c_.real("run.time_step_s")
                                                     : die_time_step(compact_case(), engine_->particles());
   engine_->set_time_step(dt);
@@ -358,6 +396,8 @@ CrushResult CrushRun::run(const std::string& command) {
   cli::CaseOptions options;
   options.case_file = compact_file;
   compact_.emplace(cli::load_case(options, die_compaction_schema()));
+  command_ = command;
+  law_stamp_ = stages::law_file_stamp(compact_case());
   omp_set_num_threads(static_cast<int>(c_.integer("run.threads")));
   curve_ = std::make_unique<stages::CurveTable>(
       std::vector<std::string>{"time_s", "platen_displacement_m", "force_N", "first_platen_force_N",
@@ -473,12 +513,16 @@ CrushResult CrushRun::run(const std::string& command) {
       // measured plate-test force, or the law file's criterion value.
       .add("fracture_threshold", c_.boolean("fracture.from_law_file") ? "law_file_equivalent_plate_force"
                                                                        : "plate_test_force_N")
+      .add("fracture_weibull_modulus", fracture_.settings().weibull_modulus)
+      .add("fracture_weibull_modulus_source", fracture_.settings().weibull_modulus_source)
       .add("largest_fracture_load_ratio", r_.largest_fracture_load_ratio)
       .add("mass_scaling", r_.mass_scaling)
       .add("particles_after", r_.particles_after)
       .add("mass_before_kg", r_.mass_before)
       .add("mass_after_kg", r_.mass_after)
       .add("case_sha256", c_.sha256())
+      .add("law_file", law_stamp_.path)  // checked against the compact's (state/eject.ckpt)
+      .add("law_file_sha256", law_stamp_.sha256)
       .add("wall_time_s", r_.wall_time);
   out_.write("summary.json", summary.str());
   return r_;
@@ -488,8 +532,11 @@ CrushResult CrushRun::run(const std::string& command) {
 
 CrushResult run_crush(const config::Case& c, const std::filesystem::path& compact_dir, const io::OutputDir& out,
                       const std::string& command, bool print_progress, const RunControl& control) {
+  stages::PublishedOutputs published(out, {io::effective_case_file, "crush_" + c.string("crush.direction") + ".csv"});
   CrushRun run(c, compact_dir, out, print_progress, control);
-  return run.run(command);
+  CrushResult r = run.run(command);
+  published.keep();
+  return r;
 }
 
 int run_crush_command(const config::Case& c, const std::filesystem::path& compact_dir, const io::OutputDir& out,

@@ -17,6 +17,10 @@
 // compact's weight (~1e-6 N) is far below the crushing forces, and the
 // Brazilian specimen then needs no support.
 //
+// The law: the compact's (its effective case's law.file); a law file whose
+// bytes differ from those recorded in eject.ckpt is refused (InputError naming
+// both files and hashes), the compact's contact histories belong to its law.
+//
 // The specimen is the largest cluster of touching or bonded granules; granules
 // that came loose in the ejection are left out (counted in the summary).
 // Particle fracture (dem/stages/fracture.h) is checked after every step.
@@ -27,7 +31,8 @@
 // of the bonds intact at the start, those not intact now, intact_bonds,
 // fractured_granules, kinetic_to_work, stage), summary.json (peak force and its
 // displacement, axial strength 4F/(pi D^2) or diametral strength 2F/(pi D H),
-// D, H of the specimen, counts, seed, wall time, case sha256),
+// D, H of the specimen, counts, seed, wall time, case sha256, law file and
+// its sha256, the Weibull modulus used and where it came from),
 // effective_case.toml, state/crush.ckpt (and state/last.ckpt every
 // run.checkpoint_every steps; --resume continues from it), VTU series every
 // run.vtu_every steps. Progress line: stage, step, displacement, force, ETA.

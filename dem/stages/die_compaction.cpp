@@ -175,6 +175,7 @@ void visit_result(V&& f, DieCompactionResult& r) {
     r.unload_released_energy, r.eject_released_energy, r.unload_settle_steps, r.eject_settle_steps,
     r.unload_settle_kinetic_to_released, r.eject_settle_kinetic_to_released, r.eject_largest_speed,
     r.eject_peak_speed, r.eject_largest_protrusion, r.eject_loose_granules);
+  f(r.compact_stopped_by_pressure, r.compact_stop_pressure);
 }
 
 // Everything one stage driver needs; the stages below share it. Every loop
@@ -245,9 +246,16 @@ class DieRun {
       sum += std::pow(P.radius[i], 3) * (P.position[i].x() * P.position[i].x() + P.position[i].y() * P.position[i].y());
     return sum / cubed_radii_;
   }
-  // D of the ejected compact: its height and radius from the statistics above.
+  // D of the ejected compact: its height and radius from the statistics
+  // above against the same statistics in the die at the end of the hold (so
+  // the layering at the walls cancels; the summary's eject_relative_density,
+  // also compaction.csv and the progress line once the punch is gone).
+  double free_compact_height() const { return r_.compact_height * mean_height() / compact_mean_height_; }
+  double free_compact_radius() const {
+    return die_radius_ * std::sqrt(mean_squared_axis_distance() / compact_mean_squared_axis_distance_);
+  }
   double free_compact_density() const {
-    const double H = 2 * mean_height(), Rc = std::sqrt(2 * mean_squared_axis_distance());
+    const double H = free_compact_height(), Rc = free_compact_radius();
     return particle_relative_density_ * solid_volume_ / (M_PI * Rc * Rc * H);
   }
   // Gap between the die wall and the outermost granule [m].
@@ -266,6 +274,14 @@ class DieRun {
   }
   double kinetic_to_work() const {
     return stage_work_ > 0 ? kinetic_energy() / stage_work_ : 0.0;
+  }
+  // What shows the run is quasi-static (compaction.csv kinetic_to_work,
+  // progress): fill, compact: KE / work of punches and gravity; unload, eject
+  // (the compact works on the retreating wall, the stage work is < 0): KE /
+  // elastic energy released to the wall, the settle criterion's measure.
+  double quasi_static_ratio() const {
+    if (stage_index_ < 2) return kinetic_to_work();
+    return released_ > 0 ? kinetic_energy() / released_ : 0.0;
   }
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -301,6 +317,8 @@ class DieRun {
   double previous_wall_time_ = 0;  // of the run before a resume
   int stage_started_ = 0;    // 1: the checkpoint is inside the stage (resume skips its set-up)
   bool resuming_ = false;
+  std::string command_;      // the command line (names the origin of a key in messages)
+  stages::LawFileStamp law_stamp_;  // the law file of this run (checkpoints, summary)
 };
 
 void DieRun::fields(binary::Writer* w, binary::Reader* rd) {
@@ -321,7 +339,7 @@ void DieRun::checkpoint(const std::string& file) {
   if (ejected_ && r_.eject_density > 0)
     specimen = {r_.compact_height * (1 + r_.spring_back_axial), die_radius_ * (1 + r_.spring_back_radial)};
   stages::write_checkpoint(out_.path_of("state") / file,
-                           {"compact", c_.sha256(), stage_names[stage_index_], specimen},
+                           {"compact", c_.sha256(), stage_names[stage_index_], specimen, law_stamp_},
                            [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, *curve_, *engine_);
   // The curve so far beside it: complete up to this point, rewritten whole later.
   curve_->write(out_.path_of("compaction.csv"));
@@ -335,11 +353,11 @@ void DieRun::restore() {
   const auto path = out_.path_of("state") / "last.ckpt";
   // The engine needs the time step before its state: read the driver fields
   // first (the checkpoint is read once more into the engine).
-  stages::read_checkpoint(path, {"compact", c_.sha256(), "", {}},
+  stages::read_checkpoint(path, {"compact", c_.sha256(), "", {}, law_stamp_},
                           [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, curve_.get(), nullptr);
   engine_ = std::make_unique<Engine>(make_contact_law(c_), Particles{}, std::vector<Wall>{},
                                      engine_settings(r_.time_step));
-  stages::read_checkpoint(path, {"compact", c_.sha256(), "", {}},
+  stages::read_checkpoint(path, {"compact", c_.sha256(), "", {}, law_stamp_},
                           [&](binary::Writer* w, binary::Reader* rd) { fields(w, rd); }, curve_.get(), engine_.get());
   resuming_ = stage_started_ != 0;
   if (print_)
@@ -370,16 +388,29 @@ void DieRun::record(const char* stage, bool force) {
   const auto& w = engine_->walls();
   const double D = ejected_ ? free_compact_density() : relative_density_between_punches();
   curve_->add({engine_->time(), -w[upper_punch].displacement.z(), D, upper_force(), lower_force(), die_force(),
-               kinetic_to_work()},
+               quasi_static_ratio()},
               stage);
 }
 
 void DieRun::progress(const char* stage, long step, long expected_steps) {
   if (!print_ || report_every_ == 0 || step % report_every_ != 0) return;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count();
-  std::printf("%-8s step %9ld  D %.4f  F_upper %11.4e N  KE/W %9.2e  ETA %7.1f s\n", stage, step,
-              relative_density_between_punches(), upper_force(), kinetic_to_work(),
-              stages::eta_seconds(seconds, step, expected_steps));
+  const double eta = stages::eta_seconds(seconds, step, expected_steps);
+  if (ejected_) {
+    // The upper punch is gone: what the ejection measures is the die's
+    // opening and the radial force on it, then (die removed) the free compact.
+    if (phase_ < 3)
+      std::printf("%-8s step %9ld  die opening %.4e m  F_radial %11.4e N  KE/released %9.2e  ETA %7.1f s\n", stage,
+                  step, engine_->walls()[die_wall].radius - die_radius_, radial_die_force(), quasi_static_ratio(),
+                  eta);
+    else
+      std::printf("%-8s step %9ld  die removed, free compact D %.4f  KE/released %9.2e  ETA %7.1f s\n", stage, step,
+                  free_compact_density(), quasi_static_ratio(), eta);
+  } else {
+    std::printf("%-8s step %9ld  D %.4f  F_upper %11.4e N  %s %9.2e  ETA %7.1f s\n", stage, step,
+                relative_density_between_punches(), upper_force(), stage_index_ >= 2 ? "KE/released" : "KE/W",
+                quasi_static_ratio(), eta);
+  }
   std::fflush(stdout);
 }
 
@@ -471,7 +502,7 @@ void DieRun::fill() {
     try {
       engine_->setup();
     } catch (const std::invalid_argument& e) {
-      throw case_error(c_, "run.time_step_s", e.what());
+      throw stages::time_step_error(c_, command_, e.what());
     }
     r_.weight = total_mass_ * gravity_.norm();
     // Settle under gravity with the upper punch at the fill height (the cavity
@@ -543,6 +574,8 @@ void DieRun::compact() {
     }
     if (D >= D_target || (P_target > 0 && pressure >= P_target)) {
       punch.velocity.setZero();
+      r_.compact_stopped_by_pressure = D < D_target;
+      r_.compact_stop_pressure = pressure;
       r_.compact_density = relative_density_between_punches();
       r_.compact_height = punch.point.z() - engine_->walls()[lower_punch].point.z();
       r_.compact_kinetic_to_work = kinetic_to_work();
@@ -719,11 +752,10 @@ void DieRun::eject() {
   // Spring-back from the size statistics of the granules' centres, against
   // the same statistics in the die at the end of the hold (so the layering
   // at the walls cancels).
-  const double top = r_.compact_height * mean_height() / compact_mean_height_;
-  const double rim = die_radius_ * std::sqrt(mean_squared_axis_distance() / compact_mean_squared_axis_distance_);
+  const double top = free_compact_height(), rim = free_compact_radius();
   r_.spring_back_axial = top / r_.compact_height - 1;
   r_.spring_back_radial = rim / die_radius_ - 1;
-  r_.eject_density = particle_relative_density_ * solid_volume_ / (M_PI * rim * rim * top);
+  r_.eject_density = free_compact_density();
   r_.eject_intact_bonds = engine_->intact_bonds();
   r_.eject_released_energy = released_;
   r_.eject_kinetic_energy = kinetic_energy();
@@ -750,6 +782,8 @@ DieCompactionResult DieRun::run(const std::string& command) {
                                          "(each stage starts from the previous one)");
   if (stages.empty()) throw case_error(c_, "stages.run", "is empty");
   omp_set_num_threads(static_cast<int>(c_.integer("run.threads")));
+  command_ = command;
+  law_stamp_ = stages::law_file_stamp(c_);
   record_every_ = c_.integer("run.record_every");
   report_every_ = c_.integer("run.report_every");
   if (report_every_ == 0) report_every_ = 5000;
@@ -761,7 +795,9 @@ DieCompactionResult DieRun::run(const std::string& command) {
       "greenbody-dem compact, law.family = " + c_.string("law.family") +
           "; punch_displacement_m: upper punch travel, down > 0; punch forces compressive > 0; "
           "die_wall_force_N: friction the die carries, > 0 holding the powder up; kinetic_to_work: kinetic "
-          "energy / work of the punches and gravity in the stage");
+          "energy / work of the punches and gravity in the stage (fill, compact), / elastic energy released to the "
+          "retreating punch or die (unload, eject); relative_density: between the punches, after the upper punch is "
+          "removed (eject) of the free compact");
   // A resumed run keeps the effective case of the run it continues.
   if (control_.resume) restore();
   if (!control_.resume || !std::filesystem::exists(out_.path_of(io::effective_case_file)))
@@ -847,7 +883,13 @@ DieCompactionResult DieRun::run(const std::string& command) {
         .add("eject_largest_protrusion_m", r_.eject_largest_protrusion)
         .add("eject_loose_granules", r_.eject_loose_granules);
   summary.add("bond_breaks", engine_->bond_breaks());
+  if (stages.size() > 1)  // which target ended the punch travel, and the pressure there
+    summary.add("compact_stopped_by", r_.compact_stopped_by_pressure ? "target_pressure" : "target_relative_density")
+        .add("compact_target_pressure_Pa", c_.real("compact.target_pressure_Pa"))
+        .add("compact_punch_pressure_at_stop_Pa", r_.compact_stop_pressure);
   summary.add("case_sha256", c_.sha256()).add("wall_time_s", r_.wall_time);
+  // The law the compact was made with (a crush --from checks it again).
+  summary.add("law_file", law_stamp_.path).add("law_file_sha256", law_stamp_.sha256);
   out_.write("summary.json", summary.str());
   return r_;
 }
@@ -856,8 +898,11 @@ DieCompactionResult DieRun::run(const std::string& command) {
 
 DieCompactionResult run_die_compaction(const config::Case& c, const io::OutputDir& out, const std::string& command,
                                        bool print_progress, const RunControl& control) {
+  stages::PublishedOutputs published(out, {io::effective_case_file, "compaction.csv"});
   DieRun run(c, out, print_progress, control);
-  return run.run(command);
+  DieCompactionResult r = run.run(command);
+  published.keep();
+  return r;
 }
 
 int run_compact(const config::Case& c, const io::OutputDir& out, const std::string& command,

@@ -25,9 +25,15 @@
 //
 // Outputs in --out: compaction.csv (one row every run.record_every steps and
 // at each stage's ends), summary.json (densities after each stage,
-// spring-back, forces at rest, seed, N, wall time, case_sha256 = hash of the
-// effective configuration), effective_case.toml; a progress line every
-// run.report_every steps (stage, step, density, upper punch force, KE/W, ETA).
+// spring-back, forces at rest, which target stopped the punch and its
+// pressure there, seed, N, wall time, case_sha256 = hash of the effective
+// configuration, law_file and law_file_sha256 = the tabulated law's bytes,
+// also in every checkpoint: a crush --from refuses a law changed since),
+// effective_case.toml (a run that fails puts back the earlier one or removes
+// it, and the same for compaction.csv: stages::PublishedOutputs); a progress
+// line every run.report_every steps (stage, step, density and upper punch
+// force, or in the eject the die opening and radial force, then the free
+// compact's density; KE/W, in unload and eject KE / released energy; ETA).
 //
 // Geometry: die axis z through (0, 0); wall 0 = lower punch (plane z = 0,
 // fixed), wall 1 = upper punch (plane, normal -z), wall 2 = the die
@@ -87,6 +93,8 @@ struct DieCompactionResult {
   double max_punch_pressure = 0;   // [Pa]
   double max_kinetic_to_work = 0;  // over the second half of the punch travel
   double compact_kinetic_to_work = 0;  // when the target was reached
+  bool compact_stopped_by_pressure = false;  // compact.target_pressure_Pa reached before the density
+  double compact_stop_pressure = 0;          // upper punch pressure when the punch stopped [Pa]
   long hold_steps = 0;             // compact stage steps including the hold
   double rest_upper_force = 0, rest_lower_force = 0, rest_die_force = 0, weight = 0;  // [N] after the hold
   std::vector<double> curve_density, curve_pressure;  // upper punch pressure vs D on the way down

@@ -43,6 +43,7 @@
 // of what the whole granule did; Olsson & Larsson 2015 sec. 5 lower the
 // load-bearing capacity of a fractured granule in the same spirit).
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -68,6 +69,9 @@ struct FractureSettings {
   double weibull_modulus = 0;       // m; 0 = every granule at F_0 (R/R_ref)^k
   std::uint64_t seed = 1;
   double residual_fraction = 0.1;   // contact force cap of a fractured granule / F_f,i
+  // Where weibull_modulus came from, for the summary (crush fracture_settings):
+  // "case", "law file", ...; "none: ..." when the law file's was refused.
+  std::string weibull_modulus_source = "case";
 };
 
 // The criterion's name in /fracture of contact_law.h5 (scale in N): what
@@ -117,6 +121,7 @@ class GranuleFracture {
   double plate_test_force(std::size_t i) const { return plate_forces_[i]; }
   // Largest F_eq / F_f over the intact granules in the last check.
   double largest_load_ratio() const { return largest_ratio_; }
+  const FractureSettings& settings() const { return settings_; }
   void save(binary::Writer& out) const;
   void load(binary::Reader& in);
 

@@ -7,7 +7,10 @@
 
 #include "common/atomic_file.h"
 #include "common/csv.h"
+#include "common/errors.h"
+#include "common/sha256.h"
 #include "dem/io/vtk_output.h"
+#include "dem/law/law_case.h"
 
 namespace greenbody::dem::stages {
 
@@ -55,8 +58,11 @@ void CurveTable::write(const std::filesystem::path& path) const {
   const std::size_t m = columns_.size();
   // CsvWriter takes a row as an initializer list: write the numbers through
   // one fixed-width row per column count used here.
+  std::vector<double> row(m);
   for (std::size_t r = 0; r < labels_.size(); ++r) {
-    const double* v = values_.data() + r * m;
+    // -0 (a wall at rest, a force of nothing times -1) is written as 0.
+    for (std::size_t k = 0; k < m; ++k) row[k] = values_[r * m + k] == 0 ? 0.0 : values_[r * m + k];
+    const double* v = row.data();
     const std::string& s = labels_[r];
     switch (m) {
       case 7: csv.row({v[0], v[1], v[2], v[3], v[4], v[5], v[6], s}); break;
@@ -80,8 +86,24 @@ void CurveTable::load(binary::Reader& in) {
 
 namespace {
 constexpr std::uint64_t checkpoint_magic = 0x6762646d636b7074ULL;  // "gbdmckpt"
-constexpr std::uint32_t checkpoint_version = 2;  // 2: compact's force-controlled unload/eject state
+// 2: compact's force-controlled unload/eject state; 3: the law file stamp
+// (version 2 still reads: no stamp, nothing to check).
+constexpr std::uint32_t checkpoint_version = 3;
+constexpr std::uint32_t oldest_checkpoint_version = 2;
 }  // namespace
+
+std::filesystem::path law_file_path(const config::Case& c) {
+  if (c.string("law.family") != "tabulated") return {};
+  std::filesystem::path file = c.string("law.file");
+  if (file.is_relative() && !c.source().empty()) file = c.source().parent_path() / file;
+  return file;
+}
+
+LawFileStamp law_file_stamp(const config::Case& c) {
+  const std::filesystem::path file = law_file_path(c);
+  if (file.empty()) return {};
+  return {file.string(), io::sha256_of_file(file)};
+}
 
 void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader& header, const FieldVisitor& fields,
                       const CurveTable& table, const Engine& engine) {
@@ -93,6 +115,8 @@ void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader&
   out.put(header.case_sha256);
   out.put(header.stage);
   out.put(header.specimen);
+  out.put(header.law.path);
+  out.put(header.law.sha256);
   std::ostringstream block(std::ios::binary);
   binary::Writer block_out(block);
   fields(&block_out, nullptr);
@@ -110,12 +134,25 @@ CheckpointHeader read_checkpoint(const std::filesystem::path& path, const Checkp
     throw io::InputError(path.string() + ": cannot open the checkpoint (run the stages first, or drop --resume)");
   binary::Reader in(file, path.string());
   if (in.get<std::uint64_t>() != checkpoint_magic) in.fail("is not a greenbody-dem checkpoint");
-  if (in.get<std::uint32_t>() != checkpoint_version) in.fail("has another checkpoint version");
+  const auto version = in.get<std::uint32_t>();
+  if (version < oldest_checkpoint_version || version > checkpoint_version)
+    in.fail("has checkpoint version " + std::to_string(version) + "; this greenbody-dem reads versions " +
+            std::to_string(oldest_checkpoint_version) + " to " + std::to_string(checkpoint_version) +
+            " (rerun the stages that wrote it)");
   CheckpointHeader h;
   in.get(h.command);
   in.get(h.case_sha256);
   in.get(h.stage);
   in.get(h.specimen);
+  if (version >= 3) {
+    in.get(h.law.path);
+    in.get(h.law.sha256);
+  } else if (fields) {
+    // Version 2 still serves as a crush's --from (its driver fields are
+    // skipped), but its fields are not this version's.
+    in.fail("is a version " + std::to_string(version) + " checkpoint of an older greenbody-dem: it cannot be "
+            "resumed; run again without --resume");
+  }
   if (!expected.command.empty() && h.command != expected.command)
     throw io::InputError(path.string() + ": is a checkpoint of 'greenbody-dem " + h.command + "', not of '" +
                          expected.command + "'");
@@ -123,6 +160,13 @@ CheckpointHeader read_checkpoint(const std::filesystem::path& path, const Checkp
     throw io::InputError(path.string() + ": was written for another case (sha256 " + h.case_sha256 +
                          ", this case " + expected.case_sha256 +
                          "); resume with the case of that run (its effective_case.toml)");
+  if (!expected.law.sha256.empty() && !h.law.sha256.empty() && h.law.sha256 != expected.law.sha256)
+    throw io::InputError(path.string() + ": was made with the law file '" + h.law.path + "' (sha256 " +
+                         h.law.sha256 + "), but the law file of its case, '" + expected.law.path +
+                         "', now has sha256 " + expected.law.sha256 +
+                         ": the contact law changed since this state was made, and its contact histories (h_max, "
+                         "bonds) belong to the old law. Put back the law file it was made with, or run greenbody-dem "
+                         "compact again with the new law");
   std::string block;
   in.get(block);
   if (fields) {
@@ -192,6 +236,52 @@ void VtuSeries::load(binary::Reader& in) {
   in.get(times_);
   in.get(names_);
   if (times_.size() != names_.size()) in.fail("holds an inconsistent VTU series");
+}
+
+PublishedOutputs::PublishedOutputs(const io::OutputDir& out, const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    Earlier e;
+    e.path = out.path_of(name);
+    std::ifstream in(e.path, std::ios::binary);
+    if (in) {
+      e.existed = true;
+      std::ostringstream text;
+      text << in.rdbuf();
+      e.contents = text.str();
+    }
+    files_.push_back(std::move(e));
+  }
+}
+
+PublishedOutputs::~PublishedOutputs() {
+  if (keep_) return;
+  for (const Earlier& e : files_) {
+    // Best effort (the run is failing already; a full disk may refuse the
+    // rewrite, and then the atomic writer leaves the file as it was).
+    try {
+      if (e.existed) io::write_file_atomically(e.path, e.contents);
+      else {
+        std::error_code ignored;
+        std::filesystem::remove(e.path, ignored);
+      }
+    } catch (...) {
+    }
+  }
+}
+
+io::InputError time_step_error(const config::Case& c, const std::string& command_line, const std::string& message) {
+  const std::string key = "run.time_step_s";
+  if (!(c.real(key) > 0))
+    return case_error(c, key, "is 0: the automatic step (run.rayleigh_fraction x T_R, at most half the oscillator "
+                              "bound at run.stiffness_approach_over_radius; run.mass_scaling raises both) failed: " +
+                                  message);
+  // Given on the command line: --set applies after the file, so it is the origin.
+  const std::size_t at = command_line.find(key + "=");
+  if (command_line.find("--set") != std::string::npos && at != std::string::npos) {
+    std::string argument = command_line.substr(at, command_line.find_first_of(" '\"", at) - at);
+    return io::InputError("command line: the --set argument '" + argument + "': " + message);
+  }
+  return case_error(c, key, message);
 }
 
 double eta_seconds(double elapsed, long step, long expected) {

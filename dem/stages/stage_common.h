@@ -4,7 +4,9 @@
 // run writes the whole curve again, never a truncated one), and checkpoints.
 //
 // A checkpoint (DIR/state/<name>.ckpt) holds: the command ("compact",
-// "crush"), the sha256 of the effective case it ran, the stage and the
+// "crush"), the sha256 of the effective case it ran, the law file it ran
+// (path and sha256 of its bytes: a tabulated law is outside the case, so the
+// case's hash does not cover it; version 3), the stage and the
 // driver's own loop state (a list of fields the driver names once for both
 // writing and reading), the rows of the curve so far, and the engine's state
 // (Engine::save_state: particles, walls, contact histories, fracture state,
@@ -18,6 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_file.h"
+#include "common/case_file.h"
+#include "common/errors.h"
 #include "dem/engine/binary_io.h"
 #include "dem/engine/engine.h"
 
@@ -63,6 +68,16 @@ class CurveTable {
 // The driver's loop state, visited field by field for writing and reading.
 using FieldVisitor = std::function<void(binary::Writer*, binary::Reader*)>;
 
+// The contact law file a run used (law.family = "tabulated"): its path as
+// resolved (relative to the case file, as make_contact_law does) and the
+// sha256 of its bytes; both empty for the analytic families.
+struct LawFileStamp {
+  std::string path;
+  std::string sha256;
+};
+std::filesystem::path law_file_path(const config::Case& c);  // "" unless tabulated
+LawFileStamp law_file_stamp(const config::Case& c);
+
 struct CheckpointHeader {
   std::string command;     // "compact" | "crush"
   std::string case_sha256;
@@ -70,13 +85,20 @@ struct CheckpointHeader {
   // The specimen a later command starts from: compact after eject: {height,
   // radius} of the ejected compact [m]; empty otherwise.
   std::vector<double> specimen;
+  // The law file the state was made with (version 3; empty in version 2
+  // checkpoints and for analytic laws): its contact histories (h_max, bonds)
+  // belong to that law.
+  LawFileStamp law;
 };
 
 // Writes atomically (a killed run leaves the previous checkpoint whole).
 void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader& header,
                       const FieldVisitor& fields, const CurveTable& table, const Engine& engine);
 // Reads one; refuses another command or another case (InputError naming the
-// file; an empty expected command or sha256 accepts any). The driver fields are
+// file; an empty expected command or sha256 accepts any), and a law file whose
+// bytes differ from the ones the state was made with (expected.law.sha256
+// non-empty and the checkpoint's recorded: the message names both files and
+// hashes). Reads versions 2 (no law stamp) and 3. The driver fields are
 // a length-prefixed block, so a reader that does not know them (fields ==
 // nullptr) skips them.
 // The engine must be built with the case's law and settings.
@@ -109,6 +131,38 @@ class VtuSeries {
   std::vector<double> times_;
   std::vector<std::string> names_;  // "<stage>_<step>"
 };
+
+// The files of --out that look like results and that a run writes before it
+// has finished: effective_case.toml (written first, so a full disk or an
+// unwritable --out fails before any stepping) and the curve CSV (rewritten
+// beside every checkpoint). Taken at the start of a run; a run that ends in an
+// error (destroyed without keep()) puts back what each file held before it,
+// or removes it, so a failed run leaves nothing that looks like a result of
+// it. Checkpoints (state/) are left for --resume, and so is everything of a
+// run stopped by --stop-after-steps or a kill.
+class PublishedOutputs {
+ public:
+  PublishedOutputs(const io::OutputDir& out, const std::vector<std::string>& names);
+  ~PublishedOutputs();
+  PublishedOutputs(const PublishedOutputs&) = delete;
+  PublishedOutputs& operator=(const PublishedOutputs&) = delete;
+  void keep() { keep_ = true; }
+
+ private:
+  struct Earlier {
+    std::filesystem::path path;
+    bool existed = false;
+    std::string contents;
+  };
+  std::vector<Earlier> files_;
+  bool keep_ = false;
+};
+
+// An invalid time step (Engine::set_time_step / setup's std::invalid_argument
+// message) as an InputError that names where the step came from: the --set
+// argument of the command line, the case file, or the automatic rule (the
+// keys that set it) when run.time_step_s is 0.
+io::InputError time_step_error(const config::Case& c, const std::string& command_line, const std::string& message);
 
 // "ETA" from the steps done and expected in a stage.
 double eta_seconds(double elapsed, long step, long expected);

@@ -127,12 +127,7 @@ bool DeshpandeFleck::update(const AxiF& Fv, const History& old, History& updated
   }
   const D dev_factor = 1.0 / (1.0 + rp.c1 * xd);  // s = dev_factor s_tr
   const D sm = sm_tr / (1.0 + rp.c2 * xd);
-  const D t11 = sm + 2.0 * G_ * dev_factor * d11;
-  const D t22 = sm + 2.0 * G_ * dev_factor * d22;
-  const D t33 = sm + 2.0 * G_ * dev_factor * d33;
-  const D t12 = 2.0 * G_ * dev_factor * d12;
-
-  if (!logstrain::store_kirchhoff_stress(t11, t12, t22, t33, out)) return false;
+  if (!logstrain::store_scaled_deviator_stress(sm, 2.0 * G_ * dev_factor, d11, d12, d22, d33, out)) return false;
   out.plastic = plastic;
 
   updated = old;

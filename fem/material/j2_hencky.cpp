@@ -89,13 +89,7 @@ bool J2Hencky::update(const AxiF& Fv, const History& old, History& updated, Resp
     }
   }
 
-  const D p = K_ * tr;
-  const D t11 = p + 2.0 * G_ * factor * d11;
-  const D t22 = p + 2.0 * G_ * factor * d22;
-  const D t33 = p + 2.0 * G_ * factor * d33;
-  const D t12 = 2.0 * G_ * factor * e12;
-
-  if (!logstrain::store_kirchhoff_stress(t11, t12, t22, t33, out)) return false;
+  if (!logstrain::store_scaled_deviator_stress(K_ * tr, 2.0 * G_ * factor, d11, e12, d22, d33, out)) return false;
   out.plastic = plastic;
 
   // History: b_e = exp(2 eps_e), C_p^{-1} = F^{-1} b_e F^{-T}.

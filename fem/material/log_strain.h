@@ -104,4 +104,14 @@ inline bool store_kirchhoff_stress(const Dual<5>& t11, const Dual<5>& t12, const
   return true;
 }
 
+// The Kirchhoff stress of an isotropic model whose return map scales the trial
+// deviator: tau = tau_m 1 + 2 G f dev(eps_tr) (f = 1 when elastic; J2 radial
+// return, Deshpande-Fleck's deviatoric factor), stored as above. `two_G_f` is
+// 2 G f; d11..d33 are the components of dev(eps_tr) (d12 its shear).
+inline bool store_scaled_deviator_stress(const Dual<5>& tau_m, const Dual<5>& two_G_f, const Dual<5>& d11,
+                                         const Dual<5>& d12, const Dual<5>& d22, const Dual<5>& d33, Response& out) {
+  return store_kirchhoff_stress(tau_m + two_G_f * d11, two_G_f * d12, tau_m + two_G_f * d22, tau_m + two_G_f * d33,
+                                out);
+}
+
 }  // namespace greenbody::fem::logstrain

@@ -6,7 +6,8 @@
 //   doctor_law_file IN.h5 OUT.h5 BRANCH FACTOR [ROLE]
 //
 // BRANCH is load, unload, reload, tension or pull_off (the tension samples:
-// the FE pull-off force scales with them); the run doctored is the deepest
+// the FE pull-off force scales with them), or tangential_stiffness (the FE
+// contact radius a_m of every sample scales instead); the run doctored is the deepest
 // one with samples on that branch (among the runs of ROLE, fit or held_out,
 // when given), and its name is printed on stdout.
 #include <cstdio>
@@ -30,7 +31,9 @@ int main(int argc, char** argv) {
     int phase = -1;
     for (std::size_t b = 0; b < calibrate::law_branches().size(); ++b)
       if (calibrate::law_branches()[b] == branch) phase = static_cast<int>(b);
+    const bool radius = branch == calibrate::tangential_stiffness_branch;
     if (branch == calibrate::pull_off_branch) phase = static_cast<int>(io::FePhase::tension);
+    if (radius) phase = static_cast<int>(io::FePhase::load);
     if (phase < 0) throw std::runtime_error("unknown branch '" + branch + "'");
     io::FeRun* target = nullptr;
     std::string name;
@@ -42,7 +45,8 @@ int main(int argc, char** argv) {
     if (!target) throw std::runtime_error("no FE run" + (role.empty() ? "" : " of role " + role) +
                                           " has samples on branch '" + branch + "'");
     for (std::size_t i = 0; i < target->F_N.size(); ++i)
-      if (target->phase[i] == phase) target->F_N[i] *= factor;
+      if (radius) target->a_m[i] *= factor;
+      else if (target->phase[i] == phase) target->F_N[i] *= factor;
     io::write_law_file(argv[2], law);
     std::printf("%s\n", name.c_str());
     return 0;

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "calibrate/cli/law_command.h"
+#include "calibrate/fracture_fit.h"
 #include "calibrate/law/granule_strength.h"
 #include "common/csv.h"
 #include "common/errors.h"
@@ -68,8 +69,15 @@ TEST_F(FractureThreshold, BundledFractureTestsGiveTheDemAThresholdInItsCriterion
   const config::Case crush = config::from_string(dem::crush_schema(), "", "crush", {"fracture.from_law_file=true"});
   const dem::FractureSettings f = dem::fracture_settings(crush, compact);
   EXPECT_EQ(f.force, m.scale);
-  EXPECT_EQ(f.weibull_modulus, m.weibull_modulus);
   EXPECT_DOUBLE_EQ(f.reference_radius, 50e-6);
+  // Three tests do not determine m (SE/m ~ 0.78/sqrt(3) > 0.3): marked, and
+  // the DEM takes the scale but not m unless asked (fracture.weibull_modulus_from).
+  EXPECT_FALSE(m.modulus_identifiable);
+  EXPECT_GT(m.modulus_relative_standard_error, 0.3);
+  EXPECT_EQ(f.weibull_modulus, 0.0);
+  const config::Case opt_in = config::from_string(
+      dem::crush_schema(), "", "crush", {"fracture.from_law_file=true", "fracture.weibull_modulus_from=law_file"});
+  EXPECT_EQ(dem::fracture_settings(opt_in, compact).weibull_modulus, m.weibull_modulus);
 
   // The parameters with standard errors.
   const auto& p = law.parameters;
@@ -121,6 +129,7 @@ TEST_F(FractureThreshold, BundledFractureTestsGiveTheDemAThresholdInItsCriterion
   // 1.05/(m sqrt 3)); "a few %" is the bound.
   EXPECT_NEAR(m.scale / expected, 1.0, 0.03);
   EXPECT_NEAR(m.weibull_modulus, 8.0, 2 * m_se);
+  EXPECT_NEAR(m.modulus_relative_standard_error, m_se / m.weibull_modulus, 1e-12);
 
   // The same file with /fracture in the old criterion (mean equatorial stress
   // F/(pi R^2), in Pa) is refused, naming the criterion it has and the one needed.
@@ -138,6 +147,28 @@ TEST_F(FractureThreshold, BundledFractureTestsGiveTheDemAThresholdInItsCriterion
     EXPECT_NE(what.find(dem::fracture_criterion_name), std::string::npos) << what;
     EXPECT_NE(what.find("equatorial_mean_axial_stress"), std::string::npos) << what;
   }
+}
+
+// SE(m)/m above 0.3 marks the modulus not identifiable in /fracture (and an
+// infinite SE, one test or all equal, too); the rest of /fracture is the fit's.
+TEST(FractureModel, MarksTheWeibullModulusIdentifiableOnlyBelowThirtyPercentError) {
+  greenbody::calibrate::FractureThreshold f;
+  f.reference_diameter = 1e-4;
+  f.weibull.fit.modulus = 10;
+  f.weibull.fit.scale = 0.03;
+  f.weibull.fit.volume_scaling = false;
+  for (const auto& [se, identifiable] : {std::pair{2.9, true}, std::pair{3.1, false}, std::pair{double(INFINITY), false}}) {
+    f.weibull.fit.modulus_se = se;
+    const io::FractureModel m = fracture_model(f);
+    EXPECT_EQ(m.modulus_identifiable, identifiable) << "SE " << se;
+    EXPECT_EQ(m.modulus_relative_standard_error, se / 10) << "SE " << se;
+    EXPECT_EQ(m.weibull_modulus, 10);
+    EXPECT_EQ(m.scale, 0.03);
+    EXPECT_EQ(m.size_exponent, 2.0);
+    EXPECT_EQ(m.criterion, dem::fracture_criterion_name);
+  }
+  const std::string toml = fracture_toml(f, "test");
+  EXPECT_NE(toml.find("modulus_identifiable = false"), std::string::npos) << toml;
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "common/errors.h"
 #include "common/law_file.h"
 #include "dem/law/contact_law.h"
+#include "dem/law/tabulated_normal.h"
 #include "scratch_dir.h"
 
 namespace greenbody::calibrate {
@@ -252,6 +253,108 @@ TEST(LawContactRadius, LeavesOutTheFeRadiiThatLagBehindTheContactEdge) {
   // Beyond the deepest kept sample: a ~ h^{1/2} from it, not the jump's slope.
   const double beyond = fe_contact_radius_over_R({run}, 0.3);
   EXPECT_LT(std::abs(beyond / std::sqrt(0.6 * 0.3) - 1), 0.075) << beyond;
+}
+
+// The bond between and at the FE runs (law_fit.h): the FE bonds the area it
+// had in contact at h_max, whose radius moves in steps of one surface
+// quadrature point, so its pull-off jumps with that staircase while
+// F_b/(pi a_FE^2) is smooth. Stand-in runs: a staircase radius a_q = Delta
+// floor(a/Delta) under a = sqrt(0.6 R h) (Delta = 0.033 R, the coarse mesh's
+// step), F_b,FE = sigma(x) pi a_q(x)^2 with sigma = sigma_0 x^{p-1} (a smooth
+// F_b ~ h^p at fixed area ratio), p = 1.3; a tension branch of another shape
+// than the law's. Through the DEM's own law: the pull-off at every fitted run
+// is the FE's to 1e-9 (envelope) and to 1e-3 as driven (law_bond_response's
+// sampling of the peak: 1.7e-4 measured); at held-out h_max between the runs it is within the
+// bound of interpolating sigma linearly in ln h_max, (Delta ln h)^2/8 (p-1)^2.
+namespace {
+constexpr double stair = 0.033, sigma_0 = 1.5e6, exponent_p = 1.3;
+double staircase_radius_over_R(double x) { return stair * std::floor(std::sqrt(0.6 * x) / stair); }
+double stand_in_pull_off(double x) {
+  const double a = staircase_radius_over_R(x) * R;
+  return sigma_0 * std::pow(x, exponent_p - 1) * M_PI * a * a;
+}
+// Load in 40 steps to x, unload (F_max xi^1.5, h_r = 0.8 h_max) to zero, then
+// tension T = F_b (s/s_p) exp(1 - s/s_p) with s the opening below h_r.
+io::FeRun stand_in_bonded_run(double x) {
+  io::FeRun run;
+  run.radius_m = R;
+  run.h_max_over_R = x;
+  const auto add = [&](double h, double F, double a, io::FePhase phase) {
+    run.h_m.push_back(h), run.F_N.push_back(F), run.a_m.push_back(a), run.phase.push_back(static_cast<int>(phase));
+  };
+  const auto F_load = [](double h) { return 2e-2 * std::pow(h / R, 1.2); };
+  for (int k = 1; k <= 40; ++k) {
+    const double h = x * R * k / 40;
+    add(h, F_load(h), R * staircase_radius_over_R(h / R), io::FePhase::load);
+  }
+  const double h_max = x * R, h_r = 0.8 * h_max, a_max = run.a_m.back(), F_max = run.F_N.back();
+  for (int k = 1; k <= 20; ++k) {
+    const double xi = 1 - k / 20.0, h = h_r + xi * (h_max - h_r);
+    add(h, F_max * std::pow(xi, 1.5), a_max * std::sqrt(xi), io::FePhase::unload);
+  }
+  const double F_b = stand_in_pull_off(x), s_p = 0.01 * h_max;
+  for (int k = 1; k <= 60; ++k) {
+    const double s = 6 * s_p * k / 60;
+    add(h_r - s, -F_b * (s / s_p) * std::exp(1 - s / s_p), 0.0, io::FePhase::tension);
+  }
+  return run;
+}
+}  // namespace
+
+TEST(LawBond, PullOffIsTheFeAtFittedRunsAndInterpolatedOnTheBondedAreaBetween) {
+  const std::vector<double> grid = law_run_grid(0.02, 0.5, 4, 40);  // a factor 2.9 between runs
+  std::vector<io::FeRun> runs;
+  std::vector<UnloadingFit> fits;
+  for (double x : grid) {
+    runs.push_back(stand_in_bonded_run(x));
+    fits.push_back(fit_unloading(runs.back()));
+  }
+  LawFitOptions o;
+  o.reference_stress_Pa = 5e6;
+  o.youngs_modulus_Pa = 1e9;
+  o.radius_m = R;
+  o.bond_strength_Pa = sigma_0;
+  o.bond_energy_J_per_m2 = 1.0;
+  for (const LawBondFit& b : fit_law_bond(runs, fits, o)) o.bond_at_runs.push_back(b.bond);
+  ASSERT_EQ(o.bond_at_runs.size(), runs.size());
+  const io::LawTables t = build_law_tables(runs, fits, o);
+  const dem::TabulatedNormal law(t);
+  const auto envelope_pull_off = [&](double x) {
+    const double h = x * R;
+    const auto L = law.loading(h, R / 2);
+    return law.bond_envelope(h, R / 2, law.unloading_branch(h, R / 2, L)).pull_off_force;
+  };
+  for (const io::FeRun& run : runs) {
+    const double F_b = fe_pull_off_force(run);
+    EXPECT_NEAR(envelope_pull_off(run.h_max_over_R) / F_b, 1.0, 1e-9) << "h_max/R = " << run.h_max_over_R;
+    EXPECT_NEAR(law_bond_response(t, run).pull_off_N / F_b, 1.0, 1e-3) << "h_max/R = " << run.h_max_over_R;
+  }
+  // Held out: every table node between two runs (the check's held-out runs
+  // sit on nodes) that lies inside a plateau of the staircase which the
+  // shallowest fitted run reaching it samples on both sides (its load steps
+  // bracket the held-out h_max on the same step). Linear interpolation of
+  // e^{cu}, u = ln h, over Delta u errs by at most (c Delta)^2/8 of the
+  // largest value, e^{|c| Delta} times the smallest.
+  double worst = 0;
+  int held_out = 0;
+  const double c = exponent_p - 1;
+  for (std::size_t j = 0; j + 1 < grid.size(); ++j) {
+    const double delta = std::log(grid[j + 1] / grid[j]);
+    const double bound = c * c * delta * delta / 8 * std::exp(std::abs(c) * delta);
+    const int nodes = static_cast<int>(std::lround(delta / std::log(10.0) * 40));
+    for (int k = 1; k < nodes; ++k) {
+      const double x = grid[j] * std::pow(10.0, k / 40.0);
+      const double dx = grid[j + 1] / 40;  // that run's load step
+      const double below = std::floor(x / dx) * dx, above = below + dx;
+      if (staircase_radius_over_R(below) != staircase_radius_over_R(above)) continue;  // a jump in between
+      ++held_out;
+      const double error = std::abs(envelope_pull_off(x) / stand_in_pull_off(x) - 1);
+      EXPECT_LT(error, bound) << "h_max/R = " << x;
+      worst = std::max(worst, error / bound);
+    }
+  }
+  std::printf("held-out pull-off: %d h_max, worst error %.3f of the interpolation bound\n", held_out, worst);
+  EXPECT_GE(held_out, 8);
 }
 
 TEST(UnloadingFit, RecoversResidualApproachAndExponentOfAPowerLawCurve) {

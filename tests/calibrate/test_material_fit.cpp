@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <random>
 
@@ -19,7 +21,7 @@ const J2Material truth{1.0e9, 0.3, 5.0e6, 50e6};  // the bundled data's true val
 
 // Synthetic tests sampled like shared/reference/granule-tests: 60 loading
 // points uniform in h^0.75, 20 unloading, noise F (1 + 0.015 N) + 0.003 F_max N.
-std::vector<PlateTest> synthetic_tests(double h_max_over_d, unsigned seed) {
+std::vector<PlateTest> synthetic_tests(double h_max_over_d, unsigned seed, const J2Material& material = truth) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> N(0.0, 1.0);
   std::vector<PlateTest> tests;
@@ -28,7 +30,7 @@ std::vector<PlateTest> synthetic_tests(double h_max_over_d, unsigned seed) {
     PlateTest t;
     t.id = "S" + std::to_string(++k);
     t.diameter = d;
-    const PlateCurve c = testing::AnalyticPlateModel::curve({truth, d, h_max_over_d * d});
+    const PlateCurve c = testing::AnalyticPlateModel::curve({material, d, h_max_over_d * d});
     const double h_max = h_max_over_d * d;
     const double F_max = c.load_F.back();
     for (int i = 1; i <= 60; ++i) {
@@ -47,6 +49,18 @@ std::vector<PlateTest> synthetic_tests(double h_max_over_d, unsigned seed) {
     tests.push_back(t);
   }
   return tests;
+}
+
+// Two fits of the same data that stop by different rules land on the same
+// parameters, within a tenth of a standard error.
+void expect_same_parameters_within_a_tenth_of_an_error(const MaterialFitResult& fit,
+                                                       const MaterialFitResult& reference) {
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& p = fit.parameters[k];
+    std::printf("%-22s %.6e vs %.6e (standard error %.3e)\n", p.name.c_str(), p.value,
+                reference.parameters[k].value, p.standard_error);
+    EXPECT_LT(std::abs(p.value - reference.parameters[k].value), 0.1 * p.standard_error) << p.name;
+  }
 }
 
 TEST(MaterialFit, NoiseEstimateFindsTheSynthesizedNoise) {
@@ -101,12 +115,7 @@ TEST(MaterialFit, StopsAtConvergenceWithTheSameResult) {
               reference.iterations, reference.model_runs);
   EXPECT_EQ(fit.termination.rfind("converged: ", 0), 0u) << fit.termination;
   EXPECT_LT(fit.model_runs, reference.model_runs);
-  for (int k = 0; k < 3; ++k) {
-    const auto& p = fit.parameters[k];
-    std::printf("%-22s %.6e vs %.6e (standard error %.3e)\n", p.name.c_str(), p.value,
-                reference.parameters[k].value, p.standard_error);
-    EXPECT_LT(std::abs(p.value - reference.parameters[k].value), 0.1 * p.standard_error) << p.name;
-  }
+  expect_same_parameters_within_a_tenth_of_an_error(fit, reference);
 }
 
 // Counts the points of every batch the fit sends (a point = one run per
@@ -171,6 +180,74 @@ TEST(MaterialFit, ARejectedStepCostsOnePointNotAJacobian) {
   EXPECT_LT(std::abs(fit.material.youngs_modulus / truth.youngs_modulus - 1), 0.05);
 }
 
+// The analytic stand-in with a cost that is rough on a small scale, as the FE
+// model's is (its load steps and mesh make a curve move by jumps that do not
+// follow a small parameter change): every curve's forces scaled by
+// 1 + roughness u, u in [-1, 1) a deterministic hash (splitmix64; Steele, Lea
+// & Flood 2014) of the material's E, sigma_y0 and H bits, the same for the
+// same material.
+class RoughPlateModel : public PlateTestModel {
+ public:
+  explicit RoughPlateModel(double roughness) : roughness_(roughness) {}
+  std::string name() const override { return "analytic, rough"; }
+  std::vector<PlateCurve> run(const std::vector<PlateRun>& batch) override {
+    auto curves = analytic_.run(batch);
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      const double s = 1 + roughness_ * jitter(batch[k].material);
+      for (auto* F : {&curves[k].load_F, &curves[k].unload_F})
+        for (double& x : *F) x *= s;
+    }
+    return curves;
+  }
+
+ private:
+  static double jitter(const PlateMaterial& m) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (const double v : {m.youngs_modulus, m.yield_stress, m.hardening_modulus}) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      h ^= bits;
+      h += 0x9e3779b97f4a7c15ull;
+      h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+      h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+      h ^= h >> 31;
+    }
+    return static_cast<double>(h >> 11) * 0x1.0p-52 - 1.0;
+  }
+  double roughness_;
+  testing::AnalyticPlateModel analytic_;
+};
+
+TEST(MaterialFit, RejectedCandidatesBelowTheParameterToleranceEndTheFit) {
+  // The FE tail (bench/calibrate/README.md): near the optimum every
+  // Gauss-Newton candidate is rejected on the rough cost, Levenberg-Marquardt
+  // shrinks its step until it is far below what the curves resolve, and the
+  // fit runs a candidate per shrink. With the rule, the first rejected
+  // candidate that moves no parameter by more than parameter_tolerance ends
+  // the fit at the accepted point. Roughness 1 % of the force: the size of the
+  // FE curves' jumps against the noise here (1.5 % of F). Measured
+  // (2026-12-13): the rule ends the fit at iteration 8 after 4 rejections in a
+  // row, 90 model runs against 96 without it (Ceres' own step-norm tolerance
+  // ends that one after 8 rejections), parameters identical.
+  const auto tests = synthetic_tests(0.15, 2);
+  RoughPlateModel model(0.01);
+  MaterialFitOptions options;
+  options.verbose = false;
+  options.max_iterations = 50;
+  const auto fit = fit_material(tests, model, options);
+  MaterialFitOptions without_rule = options;
+  without_rule.stop_on_small_rejected_steps = false;
+  const auto reference = fit_material(tests, model, without_rule);
+  std::printf("with the rule: %s, %d iterations (%d rejected), %d runs; without: %s, %d iterations (%d rejected), "
+              "%d runs\n",
+              fit.termination.c_str(), fit.iterations, fit.rejected_steps, fit.model_runs,
+              reference.termination.c_str(), reference.iterations, reference.rejected_steps, reference.model_runs);
+  EXPECT_NE(fit.termination.find("rejected candidate"), std::string::npos) << fit.termination;
+  EXPECT_GE(fit.rejected_steps, 2);
+  EXPECT_LT(fit.model_runs, reference.model_runs);
+  expect_same_parameters_within_a_tenth_of_an_error(fit, reference);
+}
+
 TEST(MaterialFit, ReportsParametersTheDataCannotDetermine) {
   // Purely elastic tests: the yield stress and hardening leave no trace.
   auto tests = synthetic_tests(1e-5, 3);
@@ -214,6 +291,63 @@ TEST(MaterialFit, PorousAlphaTheCurvesDoNotSeeIsReportedNotIdentifiable) {
   EXPECT_EQ(c.better, MaterialModel::j2);
   // Same curves, so the same cost to the fit's tolerance; BIC = 2 cost + k ln n.
   EXPECT_NEAR(c.bic_deshpande_fleck - c.bic_j2, std::log(240.0), 0.05 * std::log(240.0));
+}
+
+// A ranking against a fit that stopped at max_iterations is reported as not
+// decided (an unconverged cost only bounds what its model can do from above);
+// with the budget to converge the same comparison is decisive.
+TEST(MaterialFit, CompareAgainstAnUnconvergedFitIsNotDecisive) {
+  const auto tests = synthetic_tests(0.15, 2);
+  testing::AnalyticPlateModel model;
+  MaterialFitOptions options;
+  options.verbose = false;
+  J2Material far = truth;
+  far.youngs_modulus *= 1.6;
+  far.yield_stress *= 0.6;
+  far.hardening_modulus *= 1.8;
+  options.max_iterations = 1;
+  const ModelComparison bounded = compare_models(tests, model, options, far);
+  EXPECT_FALSE(bounded.j2.converged) << bounded.j2.termination;
+  EXPECT_FALSE(bounded.decisive()) << "j2 " << bounded.j2.termination << "; deshpande_fleck "
+                                   << bounded.deshpande_fleck.termination;
+  options.max_iterations = 50;
+  const ModelComparison full = compare_models(tests, model, options, far);
+  EXPECT_TRUE(full.j2.converged) << full.j2.termination;
+  EXPECT_TRUE(full.deshpande_fleck.converged) << full.deshpande_fleck.termination;
+  EXPECT_EQ(full.better, MaterialModel::j2);
+  EXPECT_TRUE(full.decisive());
+}
+
+// A parameter the tests resolve only to worse than its own size is not
+// identifiable, whichever it is, not only alpha: a nearly perfectly plastic
+// granule (H = 1e4 Pa = 0.002 sigma_y0: its hardening adds < 0.03 % to the
+// force at h/D = 0.15, against 1.5 % noise per sample) leaves H with a finite
+// standard error larger than H, while E and sigma_y0 stay resolved.
+TEST(MaterialFit, AParameterWhoseErrorExceedsItsValueIsNotIdentifiable) {
+  J2Material soft = truth;
+  soft.hardening_modulus = 1e4;
+  const auto tests = synthetic_tests(0.15, 2, soft);
+  testing::AnalyticPlateModel model;
+  MaterialFitOptions options;
+  options.verbose = false;
+  MaterialFitResult fit;
+  ASSERT_NO_THROW(fit = fit_material(tests, model, soft, options));
+  ASSERT_EQ(fit.parameters.size(), 3u);
+  for (const auto& p : fit.parameters) std::cout << p.name << " " << p.value << " +- " << p.standard_error << "\n";
+  const FittedParameter& H = fit.parameters[2];
+  EXPECT_EQ(H.name, "hardening_modulus_Pa");
+  EXPECT_TRUE(std::isfinite(H.standard_error)) << "the covariance exists: rank is not the reason";
+  EXPECT_GT(H.standard_error, H.value);
+  EXPECT_FALSE(H.identifiable);
+  EXPECT_FALSE(fit.identifiable);
+  EXPECT_NE(fit.identifiability_note.find("hardening_modulus_Pa is not identifiable: its standard error"),
+            std::string::npos) << fit.identifiability_note;
+  for (int k = 0; k < 2; ++k) {
+    const auto& p = fit.parameters[static_cast<std::size_t>(k)];
+    EXPECT_TRUE(p.identifiable) << p.name;
+    EXPECT_LT(p.standard_error, 0.1 * p.value) << p.name;
+    EXPECT_EQ(fit.identifiability_note.find(p.name), std::string::npos) << fit.identifiability_note;
+  }
 }
 
 TEST(MaterialFit, InitialGuessOnTheIndependentCalculixDataIsClose) {

@@ -7,12 +7,8 @@
 # reader (checked with an FE executable that cannot start, so the run fails
 # later, with another message, after the inputs were read).
 set -u
-calibrate=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup calibrate scratch src -- "$@"
 
 header='test_id,granule_diameter_m,approach_m,force_N'
 # A good test: 12 loading rows, 4 unloading rows.
@@ -90,4 +86,23 @@ expect 0 "all --fractures: nothing in --out" "" -- bash -c "[ ! -e out_all_too_d
 # solver (which does not exist here), so its message is about that, not the file.
 expect 2 "material: the good file is read, the FE start fails" "1 plate tests|cannot start the FE solver" -- \
   "$calibrate" material --tests good.csv --set fem.executable=/nonexistent/greenbody-fem --out out_good
+
+# law --material: a material.toml that leaves a parameter of its model to
+# fem's defaults (here only model and E: nu, sigma_y0, hardening, H would be
+# 0.3, 5 MPa, ...) is refused before any FE run, naming the file, each
+# missing key and the fix; exit 2, nothing in --out.
+printf '[material]\nmodel = "j2"\nyoungs_modulus_Pa = 1e9\n' > material_incomplete.toml
+refused material_incomplete "law --material" \
+  "material_incomplete.toml|'poisson_ratio', 'hardening', 'yield_stress_Pa', 'hardening_modulus_Pa'|re-run \`greenbody-calibrate material\`" \
+  law --material material_incomplete.toml --set fem.executable=/nonexistent/greenbody-fem
+printf '[material]\nmodel = "deshpande_fleck"\nyoungs_modulus_Pa = 1e9\npoisson_ratio = 0.3\nyield_stress_Pa = 5e6\nhardening = "linear"\nhardening_modulus_Pa = 5e7\nyield_surface_alpha = 1.5\n' \
+  > material_porous_incomplete.toml
+refused material_porous_incomplete "law --material (porous)" \
+  "material_porous_incomplete.toml|'initial_relative_density'|deshpande_fleck" \
+  law --material material_porous_incomplete.toml --set fem.executable=/nonexistent/greenbody-fem
+# The complete file is accepted: the run gets to the FE start.
+printf '[material]\nmodel = "j2"\nyoungs_modulus_Pa = 1e9\npoisson_ratio = 0.3\nyield_stress_Pa = 5e6\nhardening = "linear"\nhardening_modulus_Pa = 5e7\n' \
+  > material_complete.toml
+expect 2 "law --material: the complete file is read, the FE start fails" "cannot start the FE solver" -- \
+  "$calibrate" law --material material_complete.toml --set fem.executable=/nonexistent/greenbody-fem --out out_law_good
 finish

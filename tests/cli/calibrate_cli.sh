@@ -4,15 +4,8 @@
 # solver tests/calibrate/fake_fem.py. With it (cli.calibrate_fem): `law` on the
 # real greenbody-fem, then `check` on its file and on doctored copies.
 set -u
-calibrate=$1
-dem=$2
-scratch=$3
-src=$4
-fem=${5:-}
-doctor=${6:-}
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup calibrate dem scratch src fem? doctor? -- "$@"
 
 if [[ -n "$fem" ]]; then
   # The bundled data's true material (granule_tests/README.md) as a material.toml.

@@ -8,12 +8,9 @@
 # behind a wrapper that records its pid and, from the 5th run on, waits), so
 # this takes seconds.
 set -u
-calibrate=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch/pids"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup calibrate scratch src -- "$@"
+mkdir pids
 
 cat > slow_fem.py <<PY
 #!/usr/bin/python3

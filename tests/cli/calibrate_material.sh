@@ -5,12 +5,8 @@
 # fit there cannot determine alpha and must say so), the PNG it writes, and
 # bad fit.* values.
 set -u
-calibrate=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup calibrate scratch src -- "$@"
 tests="$src/examples/powder_A/granule_tests/plate_tests.csv"
 fake="$src/tests/calibrate/fake_fem.py"
 
@@ -31,8 +27,12 @@ expect 2 "material: the initial relative density must lie in (0, 1]" "fit.initia
 have_matplotlib=0
 /usr/bin/python3 -c "import matplotlib" 2>/dev/null && have_matplotlib=1
 
-expect 0 "material (j2, the default): fit through the stand-in" "material: E =|(j2, identifiable)" -- \
+# Three iterations leave H at its start, 3.67e5 +- 8.76e5 Pa: a standard
+# error above the value, so H (and the fit) is reported not identifiable.
+expect 0 "material (j2, the default): fit through the stand-in" "material: E =|(j2, NOT identifiable)" -- \
   "$calibrate" material --tests "$tests" --set fem.executable="$fake" --set fit.max_iterations=3 --out j2
+expect 0 "material (j2): H with its standard error above its value is flagged" \
+  "hardening_modulus_Pa is not identifiable: its standard error" -- cat j2/fit_report.json
 expect 0 "material (j2): the report names the model" "\"model\": \"j2\"|\"fit_model\": \"j2\"" -- cat j2/fit_report.json
 if [[ $have_matplotlib -eq 1 ]]; then
   expect 0 "material: draws material_fit.png itself (a PNG)" "" -- bash -c "[ \"\$(head -c 4 j2/material_fit.png | tail -c 3)\" = PNG ]"

@@ -1,12 +1,8 @@
 #!/usr/bin/env bash
 # usage: dem_cli.sh GREENBODY_DEM SCRATCH_DIR SOURCE_DIR
 set -u
-dem=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup dem scratch src -- "$@"
 
 expect 0 "--help lists the subcommands" "law-test|law-table" -- "$dem" --help
 expect 0 "--version names tool and revision" "greenbody-dem|git" -- "$dem" --version
@@ -57,5 +53,30 @@ expect 0 "an unwritable --out leaves earlier results intact" "" -- test -s out_l
 expect 0 "law-table writes contact_law.h5" "law-table" -- "$dem" law-table --out table
 expect 0 "tabulated law-test on it" "tabulated" -- \
   "$dem" law-test --set law.family=tabulated --set law.file="$scratch/table/contact_law.h5" --out tab
+
+# -- law provenance: a compact records the sha256 of its law file; a crush --from it refuses (exit 2) a law
+#    file whose bytes changed since, naming both files and hashes and the fix; the same bytes pass
+small=(--set fill.count=60 --set die.radius_m=2.2e-4 --set fill.settle_min_steps=300 --set fill.settle_max_steps=3000
+       --set compact.target_relative_density=0.45 --set compact.hold_min_steps=300 --set compact.hold_max_steps=1000
+       --set unload.settle_min_steps=300 --set unload.settle_max_steps=1000 --set eject.settle_min_steps=300
+       --set eject.settle_max_steps=1000 --set eject.steps=300 --set run.report_every=0)
+cp table/contact_law.h5 law_a.h5
+cp table/contact_law.h5 law_kept.h5
+sha_a=$(sha256sum law_a.h5 | cut -d' ' -f1)
+expect 0 "compact on a tabulated law" "compact: wrote" -- \
+  "$dem" compact "${small[@]}" --set law.family=tabulated --set law.file="$scratch/law_a.h5" --out prov
+expect 0 "... summary.json records the law file and its sha256" "law_a.h5|$sha_a" -- cat prov/summary.json
+expect 0 "crush from it with the unchanged law starts" "stopped after step" -- \
+  "$dem" crush --from prov --out prov_same --stop-after-steps 1
+expect 0 "another valid law" "law-table" -- "$dem" law-table --set law.youngs_modulus_Pa=2e9 --out table2
+cp table2/contact_law.h5 law_a.h5
+sha_b=$(sha256sum law_a.h5 | cut -d' ' -f1)
+expect 2 "crush refuses the swapped law: both files, both hashes, the fix" \
+  "prov/state/eject.ckpt|law_a.h5|$sha_a|$sha_b|greenbody-dem compact" -- \
+  "$dem" crush --from prov --out prov_swapped --stop-after-steps 1
+expect 1 "... and leaves no effective_case.toml" "" -- test -e prov_swapped/effective_case.toml
+cp law_kept.h5 law_a.h5
+expect 0 "the same bytes back: accepted" "stopped after step" -- \
+  "$dem" crush --from prov --out prov_back --stop-after-steps 1
 
 finish

@@ -1,12 +1,8 @@
 #!/usr/bin/env bash
 # usage: dem_examples.sh GREENBODY_DEM SCRATCH_DIR SOURCE_DIR
 set -u
-dem=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup dem scratch src -- "$@"
 
 # -- every example case loads
 for c in "$src"/examples/powder_*/compact*.toml; do

@@ -5,12 +5,8 @@
 # exit 2, an unwritable --out exit 3; and a bad fill size table exits 2 naming
 # the file and line.
 set -u
-dem=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup dem scratch src -- "$@"
 plot=(/usr/bin/python3 "$src/scripts/plot_dem_runs.py")
 
 tiny=(--set fill.count=120 --set die.radius_m=2.8e-4 --set fill.settle_min_steps=300 --set fill.settle_max_steps=1500

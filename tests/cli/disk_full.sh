@@ -6,14 +6,9 @@
 # half-written file or temporary is left behind.
 # usage: disk_full.sh GREENBODY SHIM SCRATCH_DIR SOURCE_DIR
 set -u
-gb=$1
-shim=$2
-scratch=$3
-src=$4
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup gb shim scratch src -- "$@"
 dem="$(dirname "$gb")/greenbody-dem"
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
 scratch=$(pwd -P)  # the shim compares resolved paths
 tiny="$src/tests/pipeline/tiny_pipeline.toml"
 

@@ -1,12 +1,8 @@
 #!/usr/bin/env bash
 # usage: fem_cli.sh GREENBODY_FEM SCRATCH_DIR SOURCE_DIR
 set -u
-fem=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup fem scratch src -- "$@"
 
 expect 0 "--help" "--print-defaults|--set|--out" -- "$fem" --help
 expect 0 "--version names tool and revision" "greenbody-fem|git" -- "$fem" --version

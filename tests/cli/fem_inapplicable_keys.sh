@@ -6,12 +6,8 @@
 # of a case are listed at once; a key at its default (as effective_case.toml
 # lists every key) and the shipped cases stay valid. Validation only (--dry-run).
 set -u
-fem=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup fem scratch src -- "$@"
 
 # reject NAME KEY "FIX" TOML : the case TOML (a file NAME.toml) is refused for KEY
 reject() {

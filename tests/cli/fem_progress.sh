@@ -4,12 +4,8 @@
 # ends with "ETA N s" (fem/load_program.cpp program_fraction_done): one per
 # curve.csv row, none negative, 0 s at the end of the program.
 set -u
-fem=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_lib.sh"
+cli_setup fem scratch src -- "$@"
 
 # check_eta NAME : the progress lines of NAME.log against NAME/curve.csv
 check_eta() {

@@ -38,15 +38,22 @@ Schema test_schema() {
   return s;
 }
 
-// The message of the InputError that parsing `toml` (as file "case.toml") throws.
-std::string error_of(const std::string& toml, const std::vector<std::string>& overrides = {}) {
+// The message of the InputError that `read` throws; a test failure (naming
+// `what`) and "" when it throws none.
+template <class Read>
+std::string input_error_of(const Read& read, const std::string& what) {
   try {
-    from_string(test_schema(), toml, "case.toml", overrides);
+    read();
   } catch (const io::InputError& e) {
     return e.what();
   }
-  ADD_FAILURE() << "no InputError for:\n" << toml;
+  ADD_FAILURE() << "no InputError for:\n" << what;
   return "";
+}
+
+// The message of the InputError that parsing `toml` (as file "case.toml") throws.
+std::string error_of(const std::string& toml, const std::vector<std::string>& overrides = {}) {
+  return input_error_of([&] { from_string(test_schema(), toml, "case.toml", overrides); }, toml);
 }
 
 #define EXPECT_HAS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << "missing: " << (part) << "\nin: " << (text)
@@ -282,23 +289,15 @@ TEST(CaseFile, LoadReadsAFileAndNamesIt) {
   std::filesystem::create_directories(dir);
   const auto file = dir / "case.toml";
   std::ofstream(file) << "[geometry]\nrefinement = 1\nfoo = 2\n";
-  try {
-    load(test_schema(), file);
-    ADD_FAILURE() << "no InputError";
-  } catch (const io::InputError& e) {
-    EXPECT_HAS(e.what(), file.string() + ":3:1: key 'geometry.foo': unknown key.");
-  }
+  EXPECT_HAS(input_error_of([&] { load(test_schema(), file); }, file.string()),
+             file.string() + ":3:1: key 'geometry.foo': unknown key.");
   std::ofstream(file) << "[geometry]\nrefinement = 1\n";
   const Case c = load(test_schema(), file, {"geometry.refinement=2"});
   EXPECT_EQ(c.integer("geometry.refinement"), 2);
   EXPECT_EQ(c.source(), file);
 
-  try {
-    load(test_schema(), dir / "missing.toml");
-    ADD_FAILURE() << "no InputError";
-  } catch (const io::InputError& e) {
-    EXPECT_HAS(e.what(), (dir / "missing.toml").string() + ": cannot open the case file: No such file or directory.");
-  }
+  EXPECT_HAS(input_error_of([&] { load(test_schema(), dir / "missing.toml"); }, "missing.toml"),
+             (dir / "missing.toml").string() + ": cannot open the case file: No such file or directory.");
   EXPECT_THROW(load(test_schema(), dir), io::InputError);
   std::filesystem::remove_all(dir);
 }

@@ -26,31 +26,21 @@ using namespace testing;
 // gravity, random velocities and spins.
 TEST(ContactEnergy, FrictionalWorkClosesTheEnergyBalance) {
   const double L = 30 * R, H = 30 * R;
-  EngineSettings s;
-  s.time_step = 4e-9;  // ~ 1/500 of the shortest contact time at these speeds
-  s.skin = 0.2 * R;
-  s.box = PeriodicBox::periodic_xy(L, L);
+  EngineSettings s = periodic_xy_settings(L, 4e-9);  // ~ 1/500 of the shortest contact time at these speeds
   s.particle_friction = 0.5;
   s.track_slip_energy = true;
-  std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.3),
-                          Wall::plane("ceiling", Vec3(0, 0, H), -Vec3::UnitZ(), 0.3)};
   Particles gas = random_gas(150, L, H, 4.0, 11);
   // Spin them too: rotation must enter the balance.
   for (std::size_t i = 0; i < gas.size(); ++i) {
     const double a = static_cast<double>(i);
     gas.angular_velocity[i] = Vec3(std::sin(1.0 + a), std::cos(2.0 + a), std::sin(3.0 * a)) * (1.0 / gas.radius[i]);
   }
-  Engine engine(hertz_law(1.0), std::move(gas), std::move(walls), s);
+  Engine engine(hertz_law(1.0), std::move(gas), floor_and_ceiling(H, 0.3), s);
   engine.setup();
-  const double E0 = mechanical_energy(engine) + engine.slip_energy();
-  double worst = 0;
-  long contacts_seen = 0;
+  const auto closed_energy = [](const Engine& e) { return mechanical_energy(e) + e.slip_energy(); };
+  const double E0 = closed_energy(engine);
   const int blocks = 100, steps_per_block = 1000;
-  for (int block = 0; block < blocks; ++block) {
-    engine.run(steps_per_block);
-    worst = std::max(worst, std::abs((mechanical_energy(engine) + engine.slip_energy()) / E0 - 1));
-    contacts_seen += engine.touching_pairs();
-  }
+  const auto [worst, contacts_seen] = run_tracking_energy(engine, blocks, steps_per_block, E0, closed_energy);
   const double E_mech = mechanical_energy(engine);
   const double balance = (E_mech + engine.slip_energy()) / E0 - 1;
   std::printf("[ friction energy ] %ld steps, %ld rebuilds, contacts at samples %ld: frictional work %.4f of E0, "
@@ -68,11 +58,7 @@ TEST(ContactEnergy, FrictionalWorkClosesTheEnergyBalance) {
 // Without tracking the accumulator stays zero (the force loop skips it).
 TEST(ContactEnergy, SlipEnergyIsZeroUnlessTracked) {
   const double L = 20 * R, H = 20 * R;
-  EngineSettings s;
-  s.time_step = 2e-8;
-  s.skin = 0.2 * R;
-  s.box = PeriodicBox::periodic_xy(L, L);
-  Engine engine(hertz_law(1.0), random_gas(50, L, H, 6.0, 3), {}, s);
+  Engine engine(hertz_law(1.0), random_gas(50, L, H, 6.0, 3), {}, periodic_xy_settings(L, 2e-8));
   engine.run(2000);
   EXPECT_EQ(engine.slip_energy(), 0.0);
 }

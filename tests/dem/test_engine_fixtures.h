@@ -1,7 +1,9 @@
 #pragma once
 // Small systems shared by the engine tests (tests/dem/test_engine_*.cpp).
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "dem/engine/engine.h"
 #include "law_fixtures.h"
@@ -30,6 +32,39 @@ inline Particles random_gas(std::size_t count, double L, double H, double speed,
     p.add(x, r, density, speed * v);
   }
   return p;
+}
+
+// Settings of a box periodic in x and y, [0, L)^2, time step dt, neighbour
+// skin 0.2 R; the rest (friction, gravity, damping) at the engine's defaults.
+inline EngineSettings periodic_xy_settings(double L, double time_step) {
+  EngineSettings s;
+  s.time_step = time_step;
+  s.skin = 0.2 * R;
+  s.box = PeriodicBox::periodic_xy(L, L);
+  return s;
+}
+
+// A floor at z = 0 and a ceiling at z = H facing it, wall friction mu.
+inline std::vector<Wall> floor_and_ceiling(double H, double mu) {
+  return {Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), mu), Wall::plane("ceiling", Vec3(0, 0, H), -Vec3::UnitZ(), mu)};
+}
+
+// An energy that must stay constant, sampled over a run of `blocks` blocks of
+// `steps_per_block` steps: the largest |E / E0 - 1| after a block, and the
+// touching pairs summed over the samples (a run without contacts proves nothing).
+struct EnergyTrace {
+  double largest_deviation = 0;
+  long contacts_seen = 0;
+};
+template <class Energy>
+EnergyTrace run_tracking_energy(Engine& engine, int blocks, int steps_per_block, double E0, const Energy& energy) {
+  EnergyTrace t;
+  for (int block = 0; block < blocks; ++block) {
+    engine.run(steps_per_block);
+    t.largest_deviation = std::max(t.largest_deviation, std::abs(energy(engine) / E0 - 1));
+    t.contacts_seen += engine.touching_pairs();
+  }
+  return t;
 }
 
 // The Hertz elastic energy of a contact, (8/15) E* sqrt(R*) h^{5/2}.

@@ -21,23 +21,13 @@ using namespace testing;
 // contacts).
 TEST(EngineSystem, UndampedPackingConservesEnergy) {
   const double L = 20 * R, H = 20 * R;
-  EngineSettings s;
-  s.time_step = 2e-8;  // ~ 1/100 of the shortest contact time at these speeds
-  s.skin = 0.2 * R;
-  s.box = PeriodicBox::periodic_xy(L, L);
+  EngineSettings s = periodic_xy_settings(L, 2e-8);  // ~ 1/100 of the shortest contact time at these speeds
   s.particle_friction = 0;
-  std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.0),
-                          Wall::plane("ceiling", Vec3(0, 0, H), -Vec3::UnitZ(), 0.0)};
-  Engine engine(hertz_law(1.0), random_gas(50, L, H, 6.0, 3), std::move(walls), s);
+  Engine engine(hertz_law(1.0), random_gas(50, L, H, 6.0, 3), floor_and_ceiling(H, 0.0), s);
   engine.setup();
   const double E0 = mechanical_energy(engine);
-  double worst = 0;
-  long contacts_seen = 0;
-  for (int block = 0; block < 100; ++block) {
-    engine.run(1000);
-    worst = std::max(worst, std::abs(mechanical_energy(engine) / E0 - 1));
-    contacts_seen += engine.touching_pairs();
-  }
+  const auto [worst, contacts_seen] =
+      run_tracking_energy(engine, 100, 1000, E0, [](const Engine& e) { return mechanical_energy(e); });
   const double drift = mechanical_energy(engine) / E0 - 1;
   std::printf("[ energy ] %ld steps, %ld rebuilds, contacts at samples %ld: drift %.3e, largest deviation %.3e\n",
               engine.steps_done(), engine.rebuilds(), contacts_seen, drift, worst);
@@ -55,11 +45,8 @@ TEST(EngineSystem, UndampedPackingConservesEnergy) {
 // form, bond and slide within a few thousand steps.
 constexpr double kGasWidth = 20 * R, kGasHeight = 30 * R;
 EngineSettings falling_gas_settings() {
-  EngineSettings s;
-  s.time_step = 5e-8;
-  s.skin = 0.2 * R;
+  EngineSettings s = periodic_xy_settings(kGasWidth, 5e-8);
   s.gravity = Vec3(0, 0, -9.81e4);
-  s.box = PeriodicBox::periodic_xy(kGasWidth, kGasWidth);
   s.particle_friction = 0.58;
   return s;
 }

@@ -27,6 +27,7 @@
 #include "dem/law/sampling.h"
 #include "law_fixtures.h"
 #include "plate_fixture.h"
+#include "stage_files.h"
 
 namespace greenbody::dem {
 namespace {
@@ -38,18 +39,8 @@ using testing::R;
 
 constexpr double granule_density = 6936.0;  // kg/m^3
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("greenbody_test_crush_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::slurp;
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("crush", name); }
 
 // summary.json without its wall time (the only line a rerun may change).
 std::string summary_without_wall_time(const fs::path& file) {

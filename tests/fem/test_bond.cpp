@@ -35,11 +35,17 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
 
 #include <deal.II/base/quadrature_lib.h>
 
 #include "fem/case.h"
 #include "fem/contact.h"
+#include "fem/output.h"
 #include "fem/solver.h"
 
 using namespace greenbody::fem;
@@ -563,6 +569,90 @@ TEST(Bond, MixedModeLawTangentMatchesFiniteDifference) {
   }
 }
 
+// The contact function of the mixed-mode bond (mixed_bonded_contact, what
+// the solver assembles for a point bonded to the plate). Closed (at or below
+// the gap at bonding) or broken, its normal side is bonded_contact's (the
+// same penalty rule, 1e-12); open, the pure mode I normal side is the normal
+// law's; its 2x2 tangent d (t_r, p) / d (u_r, u_z) against central
+// differences on the closed (elastic and softening in mode II), open
+// (elastic, softening, secant) branches, for the plate (Delta_n = g) and the
+// pair's opening factor (Delta_n = 2 g).
+TEST(Bond, MixedBondedContactClosedSideIsTheBondedContactAndTangentMatchesFiniteDifference) {
+  const MixedModeCohesiveLaw m = mixed_law();
+  const CohesiveLaw normal{m.normal_strength, m.normal_energy, m.k0};
+  const double ratio = 1.07, d0s = m.shear_strength / m.k0;
+  for (double factor : {1.0, 2.0}) {
+    const double eps_n = factor * m.k0;  // k0 = eps_N / opening per gap (AxisymmetricSolver::cohesive_law)
+    // closed side: penetrating, touching, and open less than a gap at bonding > 0
+    struct Closed { double gap, gap_at_bonding; };
+    for (const Closed c : {Closed{-1e-9, 0.0}, Closed{-3e-11, 0.0}, Closed{0.0, 0.0}, Closed{2e-10, 5e-10},
+                           Closed{-1e-9, 5e-10}})
+      for (double slip : {0.0, 0.5 * d0s, -0.4 * m.lambda_f(1.0)})
+        for (bool broken : {false, true}) {
+          BondState b;
+          const ContactState ref = bonded_contact(c.gap, eps_n, normal, ratio, broken ? normal.delta_f() : 0.0, false,
+                                                  b, c.gap_at_bonding, factor);
+          const MixedBondedContact mc = mixed_bonded_contact(c.gap, slip, eps_n, m, ratio, broken ? 1.0 : 0.0, false,
+                                                             c.gap_at_bonding, factor);
+          EXPECT_NEAR(mc.normal.pressure, ref.pressure, 1e-12 * std::abs(ref.pressure)) << c.gap << " " << broken;
+          EXPECT_NEAR(mc.normal.stiffness, ref.stiffness, 1e-12 * eps_n) << c.gap << " " << broken;
+          EXPECT_EQ(mc.normal.active, ref.active) << c.gap << " " << broken;
+          EXPECT_EQ(mc.bond.broken, b.broken);
+          EXPECT_EQ(mc.D[1][0], 0.0);  // closed: no normal traction from the slip
+          if (broken) {
+            EXPECT_EQ(mc.traction, 0.0);
+          } else if (std::abs(slip) < d0s) {  // pure mode II, below the onset: t_s = k0 Delta_s
+            EXPECT_NEAR(mc.traction, -ratio * m.k0 * slip, 1e-12 * m.shear_strength);
+          }
+        }
+    // open, pure mode I: the normal law (bonded_contact) along a path into softening, back and to failure
+    double kappa = 0.0, d = 0.0;
+    for (double x : {0.3, 1.0, 3.0, 50.0, 20.0, 2000.0, 4990.0, 5100.0}) {
+      const double g = x * normal.delta_0() / factor, g0 = 1e-10;
+      BondState b;
+      const ContactState ref = bonded_contact(g0 + g, eps_n, normal, ratio, kappa, false, b, g0, factor);
+      const MixedBondedContact mc = mixed_bonded_contact(g0 + g, 0.0, eps_n, m, ratio, d, false, g0, factor);
+      EXPECT_NEAR(mc.normal.pressure, ref.pressure, 1e-12 * ratio * m.normal_strength) << x;
+      EXPECT_NEAR(mc.normal.stiffness, ref.stiffness, 1e-9 * eps_n) << x;
+      EXPECT_EQ(mc.normal.active, ref.active) << x;
+      EXPECT_EQ(mc.traction, 0.0);
+      kappa = b.kappa;
+      d = mc.bond.damage;
+    }
+    // consistent tangent: states (opening gap, slip, d_old)
+    const double l = m.lambda_f(0.5);
+    struct S { double opening_gap, slip, d_old; };
+    for (const S st : {S{-1e-9, 0.5 * d0s, 0.0}, S{-1e-9, 0.4 * m.lambda_f(1.0), 0.0}, S{-2e-10, -0.3 * l, 0.5},
+                       S{0.1 * m.lambda_0(0.2) / factor, 0.05 * m.lambda_0(0.2), 0.0},
+                       S{0.3 * l / factor, 0.2 * l, 0.0}, S{0.2 * l / factor, -0.4 * l, 0.1},
+                       S{0.05 * l / factor, 0.03 * l, 0.6},
+                       // secant (d_old above the envelope's damage at lambda = 1.5 lambda_0), open and closed
+                       S{1.5 * m.lambda_0(0.5) / std::sqrt(2.0) / factor, 1.5 * m.lambda_0(0.5) / std::sqrt(2.0), 0.9},
+                       S{-1e-9, -1.5 * d0s, 0.9}}) {
+      const double g0 = 3e-10, gap = g0 + st.opening_gap;
+      const auto at = [&](double du_r, double du_z) {
+        return mixed_bonded_contact(gap + du_z, st.slip + du_r, eps_n, m, ratio, st.d_old, false, g0, factor);
+      };
+      const MixedBondedContact c = at(0.0, 0.0);
+      ASSERT_FALSE(c.bond.broken);
+      const double h = 1e-7 * l;
+      const auto t = [](const MixedBondedContact& x, int a) { return a == 0 ? x.traction : x.normal.pressure; };
+      for (int a = 0; a < 2; ++a) {
+        const double fd_r = (t(at(h, 0.0), a) - t(at(-h, 0.0), a)) / (2 * h);
+        const double fd_z = (t(at(0.0, h), a) - t(at(0.0, -h), a)) / (2 * h);
+        EXPECT_NEAR(c.D[a][0], fd_r, 1e-6 * eps_n) << factor << " " << st.opening_gap << " " << st.slip << " " << a;
+        EXPECT_NEAR(c.D[a][1], fd_z, 1e-6 * eps_n) << factor << " " << st.opening_gap << " " << st.slip << " " << a;
+      }
+      if (gap < 0.0) {
+        EXPECT_EQ(c.D[1][1], -eps_n);  // penetrating: the penalty's d p / d u_z
+      }
+      if (st.d_old == 0.9) {
+        EXPECT_EQ(c.bond.damage, 0.9);  // the secant branch is the one probed
+      }
+    }
+  }
+}
+
 namespace {
 
 // A granule bonded to the (frictionless) plates of a plate test: the half
@@ -656,4 +746,24 @@ TEST(Bond, PlateTangentialBondHoldsTheBondedSurfaceAndSeparates) {
     EXPECT_NEAR(interface_energy(r0) / (2.0 * G * r0.bonded_area), 1.0, 0.05);
     EXPECT_NEAR(interface_energy(r1) / (2.0 * G * A), 1.0, 0.05);
   }
+}
+
+// summary.json carries the largest slip of the bonded surface (RunSummary::
+// max_bond_slip, the quantity the tangential bond resists) as max_bond_slip_m,
+// to the writer's 10 digits.
+TEST(Bond, SummaryJsonHasTheLargestBondSlip) {
+  const auto dir = std::filesystem::temp_directory_path() / ("greenbody_test_bond_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  RunSummary r;
+  r.max_bond_slip = 4.837261905e-8;
+  const std::string path = (dir / "summary.json").string();
+  write_summary_json(path, Parameters{}, r);
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::filesystem::remove_all(dir);
+  const std::string key = "\"max_bond_slip_m\": ";
+  const auto at = text.str().find(key);
+  ASSERT_NE(at, std::string::npos) << text.str();
+  EXPECT_DOUBLE_EQ(std::strtod(text.str().c_str() + at + key.size(), nullptr), r.max_bond_slip);
 }

@@ -6,9 +6,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cylinder_fixture.h"
 #include "fem/solver.h"
 
 using namespace greenbody::fem;
+using greenbody::fem::fixtures::cylinder_compression;
+using greenbody::fem::fixtures::largest_radius_error;
 
 namespace {
 
@@ -32,21 +35,7 @@ Analytical analytical(double lz, double E, double nu, double s0, double H, doubl
 }  // namespace
 
 TEST(Cylinder, HomogeneousCompressionLinearHardening) {
-  Parameters p;
-  p.geometry.geometry = "cylinder";
-  p.geometry.radius = 50e-6;
-  p.geometry.cylinder_height = 50e-6;
-  p.geometry.refinement = "coarse";
-  p.material.model = "j2";
-  p.material.youngs_modulus_Pa = 1e9;
-  p.material.poisson_ratio = 0.3;
-  p.material.yield_stress_Pa = 5e6;
-  p.material.hardening = "linear";
-  p.material.hardening_modulus_Pa = 50e6;
-  p.loading.h_max_over_R = 0.5;  // h = 0.5 H0: 50 % height reduction
-  p.loading.load_steps = 10;
-  p.loading.unload = false;
-  p.loading.residual_tolerance = 1e-10;
+  Parameters p = cylinder_compression("j2", 1e9, 0.3, 5e6, 50e6);
   p.output.verbose = true;
   // tangent predictor: with the (exact here) extrapolation predictor Newton
   // needs only 2 corrections and hits round-off before an order can be seen
@@ -57,7 +46,7 @@ TEST(Cylinder, HomogeneousCompressionLinearHardening) {
   // The deformation is homogeneous, hence exactly representable by Q2: the
   // only errors are the Newton tolerance and round-off. The issue asks for
   // 0.5 %; we check 1e-6, which a wrong kinematic or constitutive term fails.
-  double worst_F = 0, worst_r = 0;
+  double worst_F = 0;
   for (const auto& c : s.curve()) {
     const double lz = 1.0 - c.h / H0;
     const Analytical an = analytical(lz, 1e9, 0.3, 5e6, 50e6, R0);
@@ -67,10 +56,7 @@ TEST(Cylinder, HomogeneousCompressionLinearHardening) {
   const double lz = 1.0 - s.accepted_h() / H0;
   ASSERT_NEAR(lz, 0.5, 1e-12);
   const Analytical an = analytical(lz, 1e9, 0.3, 5e6, 50e6, R0);
-  for (double z : {0.0, 0.25 * H0, 0.5 * H0}) {
-    const double r = s.deformed_radius_at(z);
-    worst_r = std::max(worst_r, std::abs(r / an.radius - 1));
-  }
+  const double worst_r = largest_radius_error(s, H0, an.radius);
   std::printf("  final radius %.8e m, analytical %.8e m (R0/sqrt(lambda) = %.8e m)\n",
               s.deformed_radius_at(0.5 * H0), an.radius, R0 / std::sqrt(lz));
   std::printf("  max rel. error: force %.2e, radius %.2e\n", worst_F, worst_r);

@@ -11,6 +11,17 @@
 using namespace greenbody::fem;
 
 namespace {
+// A J2 granule pair (the default material, E / sigma_y = 200) with linear
+// hardening H, loaded to h_max/R in `load_steps` steps.
+Parameters j2_pair(double hardening_modulus_Pa, double h_max_over_R, unsigned int load_steps) {
+  Parameters p;
+  p.material.model = "j2";
+  p.material.hardening_modulus_Pa = hardening_modulus_Pa;
+  p.loading.h_max_over_R = h_max_over_R;
+  p.loading.load_steps = load_steps;
+  return p;
+}
+
 void check_program(Parameters p) {
   p.geometry.refinement = "coarse";
   p.output.verbose = false;
@@ -53,29 +64,15 @@ void check_program(Parameters p) {
 }  // namespace
 
 TEST(LoadProgram, PerfectlyPlasticPairToHalfTheRadiusUnloadReload) {
-  Parameters p;
-  p.material.model = "j2";
-  p.material.hardening_modulus_Pa = 0.0;  // E / sigma_y = 200
-  p.loading.h_max_over_R = 0.5;
-  p.loading.load_steps = 20;
-  check_program(p);
+  check_program(j2_pair(0.0, 0.5, 20));  // perfectly plastic
 }
 
 TEST(LoadProgram, HardeningPairUnloadReload) {
-  Parameters p;
-  p.material.model = "j2";
-  p.material.hardening_modulus_Pa = 50e6;
-  p.loading.h_max_over_R = 0.3;
-  p.loading.load_steps = 15;
-  check_program(p);
+  check_program(j2_pair(50e6, 0.3, 15));
 }
 
 TEST(LoadProgram, SmallPlasticContactReleases) {
   // The case of the old failure (Newton stagnating at F ~ 0 near h/R = 0.041
   // after h_max/R = 0.05): the residual scale now includes F_max of the run.
-  Parameters p;
-  p.material.model = "j2";
-  p.loading.h_max_over_R = 0.05;
-  p.loading.load_steps = 10;
-  check_program(p);
+  check_program(j2_pair(0.0, 0.05, 10));
 }

@@ -31,6 +31,7 @@
 #include "fem/material/j2_hencky.h"
 #include "fem/parameters.h"
 #include "fem/solver.h"
+#include "cylinder_fixture.h"
 
 using namespace greenbody::fem;
 
@@ -337,23 +338,9 @@ TEST(Porous, InvalidParametersAreRejected) {
 // hold to the Newton tolerance; asserted 1e-6 (the issue asks for 0.5 %).
 TEST(Porous, CylinderHomogeneousCompressionThroughSolver) {
   const double alpha = 1.5, H = 50e6;
-  Parameters p;
-  p.geometry.geometry = "cylinder";
-  p.geometry.radius = 50e-6;
-  p.geometry.cylinder_height = 50e-6;
-  p.geometry.refinement = "coarse";
-  p.material.model = "deshpande_fleck";
-  p.material.youngs_modulus_Pa = E;
-  p.material.poisson_ratio = nu;
-  p.material.yield_stress_Pa = Y0;
-  p.material.hardening = "linear";
-  p.material.hardening_modulus_Pa = H;
+  Parameters p = fixtures::cylinder_compression("deshpande_fleck", E, nu, Y0, H);
   p.material.yield_surface_alpha = alpha;
   p.material.initial_relative_density = D0;
-  p.loading.h_max_over_R = 0.5;
-  p.loading.load_steps = 10;
-  p.loading.unload = false;
-  p.loading.residual_tolerance = 1e-10;
   p.output.verbose = false;
   AxisymmetricSolver s(p);
   s.run();
@@ -374,8 +361,7 @@ TEST(Porous, CylinderHomogeneousCompressionThroughSolver) {
   }
   ASSERT_NEAR(s.accepted_h() / H0, 0.5, 1e-12);
   analytical(0.5, radius);
-  double worst_r = 0;
-  for (double z : {0.0, 0.25 * H0, 0.5 * H0}) worst_r = std::max(worst_r, std::abs(s.deformed_radius_at(z) / radius - 1));
+  const double worst_r = fixtures::largest_radius_error(s, H0, radius);
   std::printf("  final F %.6e N, radius %.6e m (analytical %.6e m; J2 would give %.6e m)\n", s.curve().back().F,
               s.deformed_radius_at(0.5 * H0), radius, R0 / std::sqrt(0.5));
   std::printf("  max rel. error: force %.2e, radius %.2e\n", worst_F, worst_r);
@@ -397,12 +383,7 @@ TEST(Porous, GranulePairLoadsToHalfRAndUnloads) {
     Parameters p;
     p.geometry.radius = 50e-6;
     p.geometry.refinement = "coarse";
-    p.material.model = model;
-    p.material.youngs_modulus_Pa = E;
-    p.material.poisson_ratio = nu;
-    p.material.yield_stress_Pa = Y0;
-    p.material.hardening = "linear";
-    p.material.hardening_modulus_Pa = 50e6;
+    p.material = fixtures::linear_hardening(model, E, nu, Y0, 50e6);
     p.material.yield_surface_alpha = alpha;
     p.loading.h_max_over_R = h_max_over_R;
     p.loading.load_steps = steps;

@@ -5,12 +5,8 @@
 # a rerun giving the same summary numbers, an unwritable --out.
 # usage: pipeline_cli.sh GREENBODY SCRATCH_DIR SOURCE_DIR
 set -u
-gb=$1
-scratch=$2
-src=$3
-source "$src/tests/cli/cli_lib.sh"
-rm -rf "$scratch" && mkdir -p "$scratch"
-cd "$scratch"
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/cli_lib.sh"
+cli_setup gb scratch src -- "$@"
 tiny="$src/tests/pipeline/tiny_pipeline.toml"
 
 expect 0 "--help names the run subcommand" "run" -- "$gb" --help
