@@ -300,14 +300,17 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
 
   std::vector<io::FeRun> runs;
   std::vector<UnloadingFit> fits;
-  for (std::size_t j = 0; j < grid.size(); ++j) {
+  for (std::size_t j = 0; j < grid.size(); ++j)
     runs.push_back(read_fe_run((dirs[j] / "curve.csv").string(), R, grid[j], dirs[j].filename().string()));
-    fits.push_back(fit_unloading(runs.back()));
+  // The radius exponent against the law's a_L(h_max), which needs every fitted run (law_fit.h).
+  for (std::size_t j = 0; j < grid.size(); ++j) {
+    fits.push_back(fit_unloading(runs[j], fe_contact_radius_over_R(runs, grid[j])));
     const auto& f = fits.back();
-    std::printf("law: unloading h_max/R = %.4f: h_r/R = %.5f +- %.2g, n = %.4f +- %.2g, m = %.3f%s, fit RMS %.2e F_max\n",
+    std::printf("law: unloading h_max/R = %.4f: h_r/R = %.5f +- %.2g, n = %.4f +- %.2g, m = %.3f +- %.2g%s, "
+                "fit RMS %.2e F_max\n",
                 f.h_max_over_R, f.residual_approach_over_R, f.residual_approach_se, f.force_exponent,
-                f.force_exponent_se, f.radius_exponent, f.radius_exponent_fitted ? "" : " (no FE contact radius: Hertz 1/2)",
-                f.rms);
+                f.force_exponent_se, f.radius_exponent, f.radius_exponent_se,
+                f.radius_exponent_fitted ? "" : " (no FE contact radius: Hertz 1/2)", f.rms);
   }
 
   // The held-out runs: read (and checked for an unloading, as the fitted ones), not fitted.
@@ -316,7 +319,7 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
     const auto& dir = dirs[grid.size() + j];
     held_out.push_back(read_fe_run((dir / "curve.csv").string(), R, holdout[j], dir.filename().string()));
     held_out.back().role = io::fe_run_held_out;
-    fit_unloading(held_out.back());
+    fit_unloading(held_out.back(), fe_contact_radius_over_R(runs, holdout[j]));
   }
 
   // ---------------------------------------------------------------- bond

@@ -159,6 +159,16 @@ struct FixedResidualApproach {
     return sample(p, r);
   }
 };
+
+// (a_ref xi^m - a)/a_ref, m = p[0]: the law's unloading contact radius against one FE sample.
+struct RadiusResidual {
+  double xi, a_over_a_ref;
+  template <class T>
+  bool operator()(const T* m, T* r) const {
+    r[0] = exp(m[0] * T(std::log(xi))) - T(a_over_a_ref);
+    return true;
+  }
+};
 }  // namespace
 
 std::vector<double> law_table_nodes(double x_min, double x_top, double x_end, int ppd) {
@@ -203,14 +213,14 @@ io::FeRun read_fe_run(const std::string& curve_csv, double radius_m, double h_ma
   return run;
 }
 
-UnloadingFit fit_unloading(const io::FeRun& run) {
+UnloadingFit fit_unloading(const io::FeRun& run, double contact_radius_max_over_R) {
   UnloadingFit fit;
   fit.h_max_over_R = run.h_max_over_R;
-  // h_max, F_max, a_max: the last loading sample (fem unloads from there).
+  // h_max, F_max: the last loading sample (fem unloads from there).
   std::size_t peak = 0;
   for (std::size_t i = 0; i < run.phase.size(); ++i)
     if (run.phase[i] == static_cast<int>(io::FePhase::load)) peak = i;
-  const double h_max = run.h_m[peak], F_max = run.F_N[peak], a_max = run.a_m[peak];
+  const double h_max = run.h_m[peak], F_max = run.F_N[peak];
   std::vector<std::size_t> unload;
   for (std::size_t i = peak + 1; i < run.phase.size(); ++i)
     if (run.phase[i] == static_cast<int>(io::FePhase::unload)) unload.push_back(i);
@@ -294,22 +304,51 @@ UnloadingFit fit_unloading(const io::FeRun& run) {
     }
   }
 
-  // a = a_max xi^m: least squares of ln(a/a_max) = m ln xi through the origin.
-  double Sll = 0, Sly = 0;
-  std::vector<std::pair<double, double>> points;
-  for (std::size_t i : unload) {
+  // a = a_L(h_max) xi^m, as the DEM evaluates it (dem/law/tabulated_normal.h:
+  // the table's loading radius at this h_max, the law's own h_r): m by least
+  // squares of a itself on the FE's contact-edge unloading samples with F > 0,
+  // i.e. the samples and the measure of the check's tangential_stiffness row
+  // (law_check.cpp: RMS of a_law - a_FE over a_max), so the fit minimises what
+  // is checked. Not ln(a/a_FE,max) over every sample: the FE's last loading
+  // radius is a plateau below the continuum a_L(h_max), the plateau samples lag
+  // the edge, and log space weighs the small radii near h_r most (medium mesh,
+  // held-out h_max/R 0.0119: the unloading part of the row was 0.129 of a_max,
+  // the row 0.104 > 0.10; now 0.098: bench/calibrate/README.md, 2026-12-13).
+  const double a_ref = contact_radius_max_over_R * run.radius_m;
+  std::vector<RadiusResidual> points;
+  for (const std::size_t i : fe_contact_edge_samples(run, io::FePhase::unload)) {
     const double xi = (run.h_m[i] / h_max - 1) / recovery + 1;
-    if (run.a_m[i] > 0 && a_max > 0 && xi > 0 && xi < 1) points.emplace_back(std::log(xi), std::log(run.a_m[i] / a_max));
+    if (i > peak && run.F_N[i] > 0 && run.a_m[i] > 0 && xi > 0 && xi < 1)
+      points.push_back({xi, run.a_m[i] / a_ref});
   }
-  for (const auto& [lx, y] : points) Sll += lx * lx, Sly += lx * y;
-  if (!points.empty() && Sll > 0) {
-    fit.radius_exponent = std::max(0.0, Sly / Sll);
+  fit.radius_exponent_se = inf;  // Hertz's 1/2 kept, not identified, unless fitted below
+  if (!points.empty() && a_ref > 0) {
+    // Start: the log-space estimate on the same samples (exact on an exact power law).
+    double Sll = 0, Sly = 0;
+    for (const RadiusResidual& q : points) {
+      const double lx = std::log(q.xi);
+      Sll += lx * lx, Sly += lx * std::log(q.a_over_a_ref);
+    }
+    double m = std::clamp(Sly / Sll, 0.0, 20.0);
+    ceres::Problem radius_problem;
+    for (const RadiusResidual& q : points)
+      radius_problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<RadiusResidual, 1, 1>(new RadiusResidual(q)), nullptr, &m);
+    radius_problem.SetParameterLowerBound(&m, 0, 0.0);  // the radius does not grow on unloading
+    radius_problem.SetParameterUpperBound(&m, 0, 20.0);
+    ceres::Solver::Summary radius_summary;
+    ceres::Solve(options, &radius_problem, &radius_summary);
+    fit.radius_exponent = m;
     fit.radius_exponent_fitted = true;
-    double ss = 0;
-    for (const auto& [lx, y] : points) ss += (y - fit.radius_exponent * lx) * (y - fit.radius_exponent * lx);
-    fit.radius_exponent_se = points.size() > 1 ? std::sqrt(ss / static_cast<double>(points.size() - 1) / Sll) : inf;
-  } else {
-    fit.radius_exponent_se = inf;  // Hertz's 1/2 kept, not identified
+    // Standard error as for n: the covariance scaled by the misfit variance
+    // (the staircase of the FE radius, the power law's own misfit).
+    const int radius_dof = static_cast<int>(points.size()) - 1;
+    ceres::Covariance radius_covariance(cov_options);
+    std::vector<std::pair<const double*, const double*>> m_block = {{&m, &m}};
+    double Cm = 0;
+    if (radius_dof > 0 && radius_covariance.Compute(m_block, &radius_problem) &&
+        radius_covariance.GetCovarianceBlock(&m, &m, &Cm) && std::isfinite(Cm))
+      fit.radius_exponent_se = std::sqrt(std::max(Cm * 2 * radius_summary.final_cost / radius_dof, 0.0));
   }
   return fit;
 }

@@ -12,8 +12,9 @@
 //    (it moves from one surface quadrature point to the next: law_fit.cpp);
 //  * per run, the elastic unloading F = F_max xi^n, xi = (h - h_r)/(h_max - h_r):
 //    h_r and n by Ceres least squares on the FE unloading curve, standard
-//    errors from ceres::Covariance; the radius exponent a = a_max xi^m by linear
-//    least squares in log space;
+//    errors from ceres::Covariance; the radius exponent of a = a_L(h_max) xi^m
+//    (the DEM's unloading radius) by least squares of a on the FE's
+//    contact-edge unloading samples (what the check compares);
 //  * across h_max: the recovery ratio (h_max - h_r)/h_max and the exponents
 //    linear in ln h_max between runs (the runs sit on table nodes, so the law
 //    reproduces each run's fit exactly), held constant outside the runs;
@@ -51,7 +52,11 @@ struct UnloadingFit {
   int samples = 0;
 };
 // Needs a run with loading (ending at h_max) and at least two unloading samples.
-UnloadingFit fit_unloading(const io::FeRun& run);
+// contact_radius_max_over_R: the law's a_L(h_max)/R at this run's h_max
+// (fe_contact_radius_over_R of the fitted runs), the radius the DEM unloads
+// from; m is fitted against it, not against the FE's last loading radius (a
+// plateau of fem's staircase, below the contact edge).
+UnloadingFit fit_unloading(const io::FeRun& run, double contact_radius_max_over_R);
 
 // The law's bond at one FE run's h_max/R: effective strength over the FE's
 // bonded area (F_b = sigma_eff pi a_FE(h_max)^2, a_FE = fe_bonded_radius_over_R)

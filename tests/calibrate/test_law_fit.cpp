@@ -305,10 +305,8 @@ TEST(LawBond, PullOffIsTheFeAtFittedRunsAndInterpolatedOnTheBondedAreaBetween) {
   const std::vector<double> grid = law_run_grid(0.02, 0.5, 4, 40);  // a factor 2.9 between runs
   std::vector<io::FeRun> runs;
   std::vector<UnloadingFit> fits;
-  for (double x : grid) {
-    runs.push_back(stand_in_bonded_run(x));
-    fits.push_back(fit_unloading(runs.back()));
-  }
+  for (double x : grid) runs.push_back(stand_in_bonded_run(x));
+  for (const io::FeRun& run : runs) fits.push_back(fit_unloading(run, fe_contact_radius_over_R(runs, run.h_max_over_R)));
   LawFitOptions o;
   o.reference_stress_Pa = 5e6;
   o.youngs_modulus_Pa = 1e9;
@@ -374,7 +372,7 @@ TEST(UnloadingFit, RecoversResidualApproachAndExponentOfAPowerLawCurve) {
     run.h_m.push_back(h), run.F_N.push_back(F_max * std::pow(xi, 2.2)), run.a_m.push_back(a_max * std::pow(xi, 0.4));
     run.phase.push_back(1);
   }
-  const UnloadingFit f = fit_unloading(run);
+  const UnloadingFit f = fit_unloading(run, a_max / R);
   EXPECT_NEAR(f.residual_approach_over_R, 0.6 * 0.2, 1e-7);
   EXPECT_NEAR(f.force_exponent, 2.2, 1e-5);
   EXPECT_NEAR(f.radius_exponent, 0.4, 1e-9);
@@ -382,10 +380,63 @@ TEST(UnloadingFit, RecoversResidualApproachAndExponentOfAPowerLawCurve) {
   EXPECT_LT(f.rms, 1e-7);
   // A run whose unloading stopped before zero force: h_r and n both fitted, from the shape alone.
   for (int drop = 0; drop < 3; ++drop) run.h_m.pop_back(), run.F_N.pop_back(), run.a_m.pop_back(), run.phase.pop_back();
-  const UnloadingFit g = fit_unloading(run);
+  const UnloadingFit g = fit_unloading(run, a_max / R);
   EXPECT_NEAR(g.residual_approach_over_R, 0.6 * 0.2, 1e-6);
   EXPECT_NEAR(g.force_exponent, 2.2, 1e-4);
   EXPECT_TRUE(std::isfinite(g.force_exponent_se) && std::isfinite(g.residual_approach_se));
+}
+
+// The unloading contact radius on fem's staircase (law_fit.cpp): the FE's
+// radius is the outermost penetrating surface quadrature point, a_q = Delta
+// floor(a/Delta), under a continuum a = a_c(h_max) xi^m on unloading and
+// a_c = sqrt(0.6 R h) on loading (Delta = 0.033 R, the coarse mesh's step:
+// a_max 3 steps at h_max/R 0.02, as the shallowest runs; 40 load and 40
+// unload steps, h_r = 0.6 h_max). The DEM unloads from the law's a_L(h_max)
+// (the leading corners, 0.5 % below a_c here), so m fitted on the
+// contact-edge samples against it comes back within 0.03 (10 %) of the truth
+// (0.318: the edge samples sit up to one step's drop below the continuum),
+// and the law's radius meets the check's samples within 2 % of a_max (0.7 %).
+// The former fit, ln(a/a_q(h_max)) on every unloading sample against the
+// FE's last loading radius (a plateau 10 % below a_c), gives m = 0.409 here
+// and, from a_L, an RMS of 7.9 % of a_max on those samples.
+TEST(UnloadingFit, RadiusExponentAgainstTheLawsRadiusOnTheFeStaircase) {
+  const double x = 0.02, step = 0.033, m_true = 0.3, h_max = x * R, h_r = 0.6 * h_max;
+  const auto staircase = [&](double a) { return R * step * std::floor(a / (R * step) + 1e-12); };
+  const auto a_c = [&](double h) { return std::sqrt(0.6 * R * h); };
+  io::FeRun run;
+  run.radius_m = R;
+  run.h_max_over_R = x;
+  const auto add = [&](double h, double F, double a, io::FePhase phase) {
+    run.h_m.push_back(h), run.F_N.push_back(F), run.a_m.push_back(a), run.phase.push_back(static_cast<int>(phase));
+  };
+  for (int k = 1; k <= 40; ++k) {
+    const double h = h_max * k / 40;
+    add(h, 1e-3 * std::pow(h / R, 1.2), staircase(a_c(h)), io::FePhase::load);
+  }
+  const double F_max = run.F_N.back();
+  for (int k = 1; k <= 40; ++k) {
+    const double xi = 1 - k / 40.0;
+    add(h_r + xi * (h_max - h_r), F_max * std::pow(xi, 1.5), staircase(a_c(h_max) * std::pow(xi, m_true)),
+        io::FePhase::unload);
+  }
+  const double a_L = fe_contact_radius_over_R({run}, x) * R;
+  const UnloadingFit f = fit_unloading(run, a_L / R);
+  ASSERT_TRUE(f.radius_exponent_fitted);
+  std::printf("staircase unloading radius: a_L(h_max)/a_c %.4f, m = %.4f +- %.2g (truth %.2f)\n", a_L / a_c(h_max),
+              f.radius_exponent, f.radius_exponent_se, m_true);
+  EXPECT_NEAR(f.radius_exponent, m_true, 0.03);
+  EXPECT_TRUE(std::isfinite(f.radius_exponent_se) && f.radius_exponent_se > 0);
+  // The check's measure on the same samples: RMS(a_L xi^m - a_FE)/a_max.
+  double sum = 0;
+  int n = 0;
+  for (const std::size_t i : fe_contact_edge_samples(run, io::FePhase::unload)) {
+    const double xi = (run.h_m[i] / h_max - 1) / (1 - f.residual_approach_over_R / x) + 1;
+    if (!(run.F_N[i] > 0) || !(xi > 0)) continue;
+    const double d = a_L * std::pow(xi, f.radius_exponent) - run.a_m[i];
+    sum += d * d, ++n;
+  }
+  ASSERT_GE(n, 3);
+  EXPECT_LT(std::sqrt(sum / n) / staircase(a_c(h_max)), 0.02) << n << " samples";
 }
 
 TEST(BondStrengthFit, RecoversSigmaBWithAStandardErrorThatCoversTheError) {
