@@ -8,6 +8,10 @@
 #include <sstream>
 #include <string>
 
+#include "common/law_file.h"
+#include "dem/law/contact_law.h"
+#include "dem/law/sampling.h"
+
 namespace greenbody::dem::testing {
 
 // <tmp>/greenbody_test_<suite>_<name>_<pid>, removed (not created: a stage
@@ -24,6 +28,22 @@ inline std::string slurp(const std::filesystem::path& file) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// A tabulated law file sampled from `preset` at `points_per_decade`, with one
+// placeholder parameter (E = 1 GPa, no error) and no /fracture.
+inline io::LawFile sampled_law_file(const ContactLaw& preset, double radius, int points_per_decade) {
+  io::LawFile file;
+  file.law_family = "tabulated";
+  TableGrid grid;
+  grid.points_per_decade = points_per_decade;
+  file.tables = sample_tables(preset, radius, natural_reference_stress(preset), grid);
+  file.parameters.names = {"youngs_modulus_Pa"};
+  file.parameters.units = {"Pa"};
+  file.parameters.values = {1e9};
+  file.parameters.standard_errors = {0.0};
+  file.parameters.covariance = {0.0};
+  return file;
 }
 
 }  // namespace greenbody::dem::testing

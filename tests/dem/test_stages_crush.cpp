@@ -170,17 +170,7 @@ TEST(StagesFracture, EquivalentPlateForceOfTheLoveWeberStress) {
 TEST(StagesFracture, ThresholdsFromTheLawFile) {
   const fs::path dir = fresh_dir("law_file");
   fs::create_directories(dir);
-  const ContactLaw preset = elastic_plastic_law();
-  io::LawFile file;
-  file.law_family = "tabulated";
-  TableGrid grid;
-  grid.points_per_decade = 50;
-  file.tables = sample_tables(preset, R, natural_reference_stress(preset), grid);
-  file.parameters.names = {"youngs_modulus_Pa"};
-  file.parameters.units = {"Pa"};
-  file.parameters.values = {1e9};
-  file.parameters.standard_errors = {0.0};
-  file.parameters.covariance = {0.0};
+  io::LawFile file = testing::sampled_law_file(elastic_plastic_law(), R, 50);
   file.fracture = {fracture_criterion_name, 5.0, 0.02, "N", 1e-4, 1.4};
   io::write_law_file(dir / "contact_law.h5", file);
   const config::Case compact = config::from_string(

@@ -44,18 +44,8 @@ fs::path fresh_dir(const std::string& name) {
 // scaled by `stiffer` (another valid law), with a /fracture of modulus m and
 // its SE/m as calibrate marks it.
 io::LawFile law_file(double stiffer = 1.0, double m = 8.0, bool identifiable = true, double relative_se = 0.1) {
-  const ContactLaw preset = elastic_plastic_law();
-  io::LawFile file;
-  file.law_family = "tabulated";
-  TableGrid grid;
-  grid.points_per_decade = 30;
-  file.tables = sample_tables(preset, R, natural_reference_stress(preset), grid);
+  io::LawFile file = testing::sampled_law_file(elastic_plastic_law(), R, 30);
   for (double& F : file.tables.loading_force) F *= stiffer;
-  file.parameters.names = {"youngs_modulus_Pa"};
-  file.parameters.units = {"Pa"};
-  file.parameters.values = {1e9};
-  file.parameters.standard_errors = {0.0};
-  file.parameters.covariance = {0.0};
   file.fracture = {fracture_criterion_name, m, 0.02, "N", 1e-4, 2.0};
   file.fracture.modulus_identifiable = identifiable;
   file.fracture.modulus_relative_standard_error = relative_se;
