@@ -33,7 +33,7 @@ void add_fracture_table(config::Schema& s) {
 FractureInputs read_fracture_inputs(const config::Case& c) {
   FractureInputs in;
   if (!c.schema().find_key("inputs.fractures") || c.string("inputs.fractures").empty()) return in;
-  in.file = relative_to_case(c, c.string("inputs.fractures"));
+  in.file = config::resolve_relative_to(c.source(), c.string("inputs.fractures"));
   in.tests = read_fracture_tests(in.file);
   return in;
 }

@@ -15,33 +15,48 @@
 
 namespace greenbody::calibrate {
 
+const std::vector<CheckBranch>& check_branch_table() {
+  // Issue 5, "Done when": load < 2 % of the force range, unloading < 3 %,
+  // residual approach < 3 % of h_max, pull-off < 5 %; reload, tension and the
+  // tangential stiffness keep the limits `law` has always written (the last
+  // one: the coarse mesh's contact radius moves node by node, 0.033 R).
+  static const std::vector<CheckBranch> table = {
+      {"load", 0.02, "RMS(F_law - F_FE)/F_max on loading"},
+      {"unload", 0.03, "RMS(F_law - F_FE)/F_max on unloading"},
+      {"reload", 0.03, "RMS(F_law - F_FE)/F_max on reloading"},
+      {"tension", 0.05, "RMS(F_law - F_FE)/F_max in tension"},
+      {residual_approach_branch, 0.03, "|h_r,law - h_r,FE| / h_max"},
+      {pull_off_branch, 0.05, "|F_b,law - F_b,FE| / F_b,FE per bonded FE run"},
+      {tangential_stiffness_branch, 0.10,
+       "RMS(k_t,law - 8 G* a_FE) / max(8 G* a_FE) on the compressive FE samples (Mindlin k_t = 8 G* a: the law's "
+       "contact radius against the FE's, which moves node by node: coarse mesh 0.033 R)"}};
+  return table;
+}
+
 const std::vector<std::string>& law_branches() {
-  static const std::vector<std::string> names = {"load", "unload", "reload", "tension"};
+  // The first rows of the table, one per FePhase.
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (int phase = 0; phase <= static_cast<int>(io::FePhase::tension); ++phase)
+      n.push_back(check_branch_table()[phase].name);
+    return n;
+  }();
   return names;
 }
 
 const std::vector<std::string>& check_branches() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> n = law_branches();
-    n.push_back(residual_approach_branch);
-    n.push_back(pull_off_branch);
-    n.push_back(tangential_stiffness_branch);
+    std::vector<std::string> n;
+    for (const auto& b : check_branch_table()) n.push_back(b.name);
     return n;
   }();
   return names;
 }
 
 double builtin_tolerance(const std::string& branch) {
-  // Issue 5, "Done when": load < 2 % of the force range, unloading < 3 %,
-  // residual approach < 3 % of h_max, pull-off < 5 %; reload, tension and the
-  // tangential stiffness keep the limits `law` has always written (the last
-  // one: the coarse mesh's contact radius moves node by node, 0.033 R).
-  static const std::map<std::string, double> limits = {
-      {"load", 0.02},  {"unload", 0.03},          {"reload", 0.03},          {"tension", 0.05},
-      {residual_approach_branch, 0.03}, {pull_off_branch, 0.05}, {tangential_stiffness_branch, 0.10}};
-  const auto it = limits.find(branch);
-  if (it == limits.end()) throw std::logic_error("builtin_tolerance: no built-in limit for branch '" + branch + "'");
-  return it->second;
+  for (const auto& b : check_branch_table())
+    if (b.name == branch) return b.builtin_tolerance;
+  throw std::logic_error("builtin_tolerance: no built-in limit for branch '" + branch + "'");
 }
 
 namespace {
@@ -206,10 +221,6 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
       r.samples = count[b];
       r.rms = count[b] > 0 && F_max > 0 ? std::sqrt(sum[b] / count[b]) / F_max : 0.0;
       r.tolerance = tolerance[b];
-      if (r.samples > 0 && std::isnan(r.tolerance))
-        throw io::InputError("contact_law.h5: /fit/tolerance has no entry for branch '" + names[b] + "' (run '" +
-                             name + "' has " + std::to_string(r.samples) +
-                             " samples on it); give one with --tolerance-" + names[b]);
       report.rows.push_back(r);
     }
     // Tangential stiffness: the DEM's Mindlin k_t = 8 G* a (contact_law.h),
@@ -225,33 +236,31 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
     // the ones a_L is fitted through (fe_contact_edge_samples, law_fit.h: the
     // first sample of each step on loading, the last on unloading);
     // `samples` prints used/compressive.
-    if (!std::isnan(kt_tolerance)) {
-      double a_max = 0, sum_a = 0;
-      int n_a = 0, compressive = 0;
-      for (std::size_t i = 0; i < run.h_m.size(); ++i) {
-        a_max = std::max(a_max, run.a_m[i]);
-        compressive += run.phase[i] != static_cast<int>(io::FePhase::tension) && run.F_N[i] > 0;
-      }
-      std::vector<std::size_t> edge;
-      for (const auto phase : {io::FePhase::load, io::FePhase::unload, io::FePhase::reload})
-        for (const std::size_t i : fe_contact_edge_samples(run, phase)) edge.push_back(i);
-      for (const std::size_t i : edge) {
-        if (!(run.F_N[i] > 0) || !(a_max > 0)) continue;  // compressive samples only
-        const double d = records[i].response.contact_radius - run.a_m[i];
-        sum_a += d * d;
-        ++n_a;
-      }
-      if (n_a > 0) {
-        BranchResidual r;
-        r.run = name;
-        r.held_out = run.held_out();
-        r.branch = tangential_stiffness_branch;
-        r.samples = n_a;
-        r.candidates = compressive;
-        r.rms = std::sqrt(sum_a / n_a) / a_max;
-        r.tolerance = kt_tolerance;
-        report.rows.push_back(r);
-      }
+    double a_max = 0, sum_a = 0;
+    int n_a = 0, compressive = 0;
+    for (std::size_t i = 0; i < run.h_m.size(); ++i) {
+      a_max = std::max(a_max, run.a_m[i]);
+      compressive += run.phase[i] != static_cast<int>(io::FePhase::tension) && run.F_N[i] > 0;
+    }
+    std::vector<std::size_t> edge;
+    for (const auto phase : {io::FePhase::load, io::FePhase::unload, io::FePhase::reload})
+      for (const std::size_t i : fe_contact_edge_samples(run, phase)) edge.push_back(i);
+    for (const std::size_t i : edge) {
+      if (!(run.F_N[i] > 0) || !(a_max > 0)) continue;  // compressive samples only
+      const double d = records[i].response.contact_radius - run.a_m[i];
+      sum_a += d * d;
+      ++n_a;
+    }
+    if (n_a > 0) {
+      BranchResidual r;
+      r.run = name;
+      r.held_out = run.held_out();
+      r.branch = tangential_stiffness_branch;
+      r.samples = n_a;
+      r.candidates = compressive;
+      r.rms = std::sqrt(sum_a / n_a) / a_max;
+      r.tolerance = kt_tolerance;
+      report.rows.push_back(r);
     }
     // Residual approach: where the FE unloading reached zero force (fem stops
     // there, within 1e-4 h_max), or, in a bonded run, where it crosses zero
@@ -265,7 +274,7 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
       else if (into_tension && run.F_N[last + 1] < 0)
         h_r_FE = run.h_m[last] + (run.h_m[last + 1] - run.h_m[last]) * run.F_N[last] / (run.F_N[last] - run.F_N[last + 1]);
     }
-    if (!std::isnan(hr_tolerance) && !std::isnan(h_r_FE)) {
+    if (!std::isnan(h_r_FE)) {
       double h_max = 0;
       for (std::size_t i = 0; i < run.h_m.size(); ++i) h_max = std::max(h_max, run.h_m[i]);
       BranchResidual r;
@@ -278,7 +287,7 @@ CheckReport check_law(const io::LawFile& file, const ToleranceOverrides& overrid
       report.rows.push_back(r);
     }
     // Pull-off: the law's peak tension for this h_max against the FE's.
-    if (const double T_FE = fe_pull_off_force(run); !std::isnan(pull_off_tolerance) && T_FE > 0) {
+    if (const double T_FE = fe_pull_off_force(run); T_FE > 0) {
       BranchResidual r;
       r.run = name;
       r.held_out = run.held_out();

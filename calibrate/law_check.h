@@ -10,7 +10,8 @@
 
 namespace greenbody::calibrate {
 
-// Branch names of the residual table, in FePhase order.
+// Branch names of the residual table, in FePhase order (the first rows of
+// check_branch_table()).
 const std::vector<std::string>& law_branches();
 
 // Beside the force branches, a run that unloaded to zero force is checked on
@@ -30,7 +31,15 @@ inline constexpr const char* tangential_stiffness_branch = "tangential_stiffness
 
 // Every branch `check` can check, with a tolerance of its own: law_branches(),
 // then residual_approach_branch, pull_off_branch, tangential_stiffness_branch.
-const std::vector<std::string>& check_branches();
+// The one list of them: names, built-in limits and the schema's [tolerance]
+// keys (law_command.cpp) all come from it, so a new branch has them all.
+struct CheckBranch {
+  std::string name;
+  double builtin_tolerance;  // see builtin_tolerance()
+  std::string residual;      // what its residual measures (the [tolerance] key's doc)
+};
+const std::vector<CheckBranch>& check_branch_table();
+const std::vector<std::string>& check_branches();  // the table's names
 
 // The limit `check` applies to a branch unless --tolerance overrides it:
 // issue 5's (load 0.02, unload 0.03, residual_approach 0.03 of h_max,

@@ -614,4 +614,9 @@ Case load(const Schema& schema, const std::filesystem::path& file, const std::ve
 
 std::string documented_defaults(const Schema& schema) { return defaults(schema).to_toml(); }
 
+std::filesystem::path resolve_relative_to(const std::filesystem::path& case_file, const std::filesystem::path& path) {
+  if (path.empty() || path.is_absolute() || case_file.empty()) return path;
+  return case_file.parent_path() / path;
+}
+
 }  // namespace greenbody::config

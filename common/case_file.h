@@ -141,4 +141,10 @@ Case from_string(const Schema& schema, std::string_view toml, std::string_view n
 // to defaults(schema).
 std::string documented_defaults(const Schema& schema);
 
+// A path given in a case file is relative to that file's folder (so a case runs
+// from any working directory): `path` under case_file's folder. An absolute or
+// empty path, or any path of a case without a file (case_file empty: defaults
+// and --set, relative to the working directory), is returned as given.
+std::filesystem::path resolve_relative_to(const std::filesystem::path& case_file, const std::filesystem::path& path);
+
 }  // namespace greenbody::config

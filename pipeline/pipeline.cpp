@@ -68,9 +68,7 @@ std::string density_label(double D) {
 fs::path input_path(const config::Case& c, const std::string& key) {
   const std::string& value = c.string(key);
   if (value.empty()) return {};
-  fs::path p(value);
-  if (p.is_relative() && !c.source().empty()) p = c.source().parent_path() / p;
-  p = fs::absolute(p).lexically_normal();
+  fs::path p = fs::absolute(config::resolve_relative_to(c.source(), value)).lexically_normal();
   if (!fs::is_regular_file(p)) {
     throw io::InputError(c.source().string() + ": key '" + key + "': file '" + p.string() +
                          "' does not exist. Give a path relative to the pipeline file, or \"\" for none.");

@@ -12,18 +12,12 @@ void add_fem_table(config::Schema& s) {
       .string("cache", "", "folder of the FE runs, reused across calibrations; empty: OUT/fe_runs");
 }
 
-std::filesystem::path relative_to_case(const config::Case& c, const std::string& file) {
-  std::filesystem::path p(file);
-  if (p.is_relative() && !c.source().empty()) p = c.source().parent_path() / p;
-  return p;
-}
-
 FemRunnerOptions fem_runner_options(const config::Case& c, const std::filesystem::path& default_cache,
                                     const std::string& self) {
   FemRunnerOptions o;
   o.executable = c.string("fem.executable").empty() ? std::filesystem::path(self).parent_path() / "greenbody-fem"
-                                                    : relative_to_case(c, c.string("fem.executable"));
-  o.cache = c.string("fem.cache").empty() ? default_cache : relative_to_case(c, c.string("fem.cache"));
+                                                    : config::resolve_relative_to(c.source(), c.string("fem.executable"));
+  o.cache = c.string("fem.cache").empty() ? default_cache : config::resolve_relative_to(c.source(), c.string("fem.cache"));
   o.jobs = static_cast<int>(c.integer("fem.jobs"));
   o.base_overrides = {"geometry.refinement=" + c.string("fem.refinement")};
   return o;

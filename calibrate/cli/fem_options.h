@@ -1,6 +1,7 @@
 #pragma once
 // Case-file plumbing shared by the calibrate subcommands: the [fem] table (which
-// greenbody-fem, mesh, processes, run cache) and paths relative to the case.
+// greenbody-fem, mesh, processes, run cache). Paths relative to the case:
+// config::resolve_relative_to (common/case_file.h).
 #include <filesystem>
 #include <string>
 
@@ -15,8 +16,6 @@ void add_fem_table(config::Schema& schema);
 // greenbody-calibrate, beside which greenbody-fem is looked for.
 FemRunnerOptions fem_runner_options(const config::Case& c, const std::filesystem::path& default_cache,
                                     const std::string& self);
-// A path of the case: relative ones are taken from the case file's folder.
-std::filesystem::path relative_to_case(const config::Case& c, const std::string& file);
 // "FILE: key 'dotted': message" (or "case (defaults and --set): ..."), for
 // checks across keys that the schema cannot express.
 std::string case_key_message(const config::Case& c, const std::string& dotted, const std::string& message);

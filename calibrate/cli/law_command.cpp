@@ -75,18 +75,8 @@ void add_law_tables(config::Schema& s) {
   add_fracture_table(s);  // shared with material (calibrate/fracture_fit.h)
   s.table("tolerance", "Largest acceptable residual per branch (stored in /fit/tolerance; `law` and `check` apply "
                        "the built-in limits, the default values here, or a value here where it is tighter: a looser "
-                       "one is recorded but not applied; loosen with `check --tolerance`)")
-      .real("load", builtin_tolerance("load"), "", "RMS(F_law - F_FE)/F_max on loading", Range::above(0))
-      .real("unload", builtin_tolerance("unload"), "", "RMS(F_law - F_FE)/F_max on unloading", Range::above(0))
-      .real("reload", builtin_tolerance("reload"), "", "RMS(F_law - F_FE)/F_max on reloading", Range::above(0))
-      .real("tension", builtin_tolerance("tension"), "", "RMS(F_law - F_FE)/F_max in tension", Range::above(0))
-      .real("residual_approach", builtin_tolerance(residual_approach_branch), "", "|h_r,law - h_r,FE| / h_max",
-            Range::above(0))
-      .real("pull_off", builtin_tolerance(pull_off_branch), "", "|F_b,law - F_b,FE| / F_b,FE per bonded FE run",
-            Range::above(0))
-      .real("tangential_stiffness", builtin_tolerance(tangential_stiffness_branch), "",
-            "RMS(k_t,law - 8 G* a_FE) / max(8 G* a_FE) on the compressive FE samples (Mindlin k_t = 8 G* a: the law's "
-            "contact radius against the FE's, which moves node by node: coarse mesh 0.033 R)", Range::above(0));
+                       "one is recorded but not applied; loosen with `check --tolerance`)");
+  for (const auto& b : check_branch_table()) s.real(b.name, b.builtin_tolerance, "", b.residual, Range::above(0));
 }
 
 config::Schema law_schema() {
@@ -192,7 +182,7 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
   if (c.string("inputs.material").empty())
     throw io::InputError(case_key_message(c, "inputs.material", "is empty: give the material with --material "
                                                                    "material.toml (from `greenbody-calibrate material`)"));
-  const auto material_file = relative_to_case(c, c.string("inputs.material"));
+  const auto material_file = config::resolve_relative_to(c.source(), c.string("inputs.material"));
   const config::Case material = config::load(fem::case_schema(), material_file);
   require_complete_material(material, material_file);
   // (fem's own cross-key checks run in every FE run, which reports them with the key)
@@ -203,7 +193,7 @@ int run_law(const config::Case& c, const io::OutputDir& out, const std::string& 
   std::vector<PullOffTest> pulloff;
   std::filesystem::path pulloff_file;
   if (!c.string("inputs.pulloff").empty()) {
-    pulloff_file = relative_to_case(c, c.string("inputs.pulloff"));
+    pulloff_file = config::resolve_relative_to(c.source(), c.string("inputs.pulloff"));
     pulloff = read_pull_off_tests(pulloff_file);
     source_identity += io::sha256_of_file(pulloff_file);
   }
@@ -514,12 +504,10 @@ int run_all(const config::Case& given, const io::OutputDir& out, const std::stri
     throw io::InputError(case_key_message(c, "tests.plate_tests", "is empty: give the plate tests with --tests FILE.csv"));
 
   // Validate every input before the first FE run.
-  const auto tests_file = relative_to_case(c, c.string("tests.plate_tests"));
+  const auto tests_file = config::resolve_relative_to(c.source(), c.string("tests.plate_tests"));
   read_plate_tests(tests_file);
-  const auto optional = [&](const char* key) {
-    return c.string(key).empty() ? std::filesystem::path() : relative_to_case(c, c.string(key));
-  };
-  const auto pulloff_file = optional("inputs.pulloff"), fractures_file = optional("inputs.fractures");
+  const auto pulloff_file = config::resolve_relative_to(c.source(), c.string("inputs.pulloff"));  // "": none
+  const auto fractures_file = config::resolve_relative_to(c.source(), c.string("inputs.fractures"));
   if (!pulloff_file.empty()) read_pull_off_tests(pulloff_file);
   if (!fractures_file.empty()) read_fracture_tests(fractures_file);
 

@@ -197,7 +197,7 @@ int run_material(const config::Case& c, const io::OutputDir& out, const std::str
   const std::string& tests_key = c.string("tests.plate_tests");
   if (tests_key.empty())
     throw io::InputError("key 'tests.plate_tests' is empty: give the plate tests with --tests FILE.csv or in the case");
-  const auto tests_file = relative_to_case(c, tests_key);
+  const auto tests_file = config::resolve_relative_to(c.source(), tests_key);
   const auto tests = read_plate_tests(tests_file);
   // The fracture tests are checked now, before any FE run or output (bad input leaves --out empty).
   const FractureInputs fractures = read_fracture_inputs(c);

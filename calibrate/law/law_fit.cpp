@@ -54,9 +54,9 @@ std::vector<std::size_t> rows_of(const io::FeRun& run, io::FePhase phase) {
   return rows;
 }
 
-Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale,
-                        double min_log_slope = 0) {
-  return increasing_samples(run, rows_of(run, io::FePhase::load), values, scale, min_log_slope);
+// Every virgin-loading sample with y > 0 (the force; the bonded radius, plateaus included).
+Samples loading_samples(const io::FeRun& run, const std::vector<double>& values, double scale) {
+  return increasing_samples(run, rows_of(run, io::FePhase::load), values, scale, 0);
 }
 
 // The FE contact radius (fem: the outermost zero of the gap along the surface)
@@ -75,6 +75,21 @@ Samples loading_samples(const io::FeRun& run, const std::vector<double>& values,
 // energy); the pull-off is not read from it but from the FE's own bonded
 // radius, plateaus included (Column::bonded_radius, build_law_tables).
 constexpr double lagging_radius_slope = 0.25;
+
+// The one selection of FE radii at the contact edge (fe_contact_edge_samples,
+// law_fit.h), in increasing h: on loading a_L's samples (fe_loading), on every
+// compressive phase the ones `check` compares. fem's radius is the outermost
+// penetrating point: at or inside the continuum edge on unloading too,
+// touching it just before the edge leaves that point. So unloading is the same
+// staircase read in increasing h, whose first sample of each step is the last
+// one before a step down. (Measured, medium mesh, held-out h_max/R 0.0119:
+// 0.104 with these samples, 0.128 with the first after each step down, 0.130
+// with all.)
+Samples contact_edge_samples(const io::FeRun& run, io::FePhase phase) {
+  std::vector<std::size_t> rows = rows_of(run, phase);
+  if (phase == io::FePhase::unload) std::reverse(rows.begin(), rows.end());
+  return increasing_samples(run, rows, run.a_m, run.radius_m, lagging_radius_slope);
+}
 
 // Log-log linear between samples; below the first, the small-h power law
 // (`low_power`: Hertz); above the last, `high_power` (NaN: the last segment's).
@@ -102,7 +117,7 @@ double fe_loading(const std::vector<io::FeRun>& runs, double x, Column column, d
     const io::FeRun& run = runs[j];
     if (run.h_max_over_R * (1 + 1e-12) < x && j + 1 < runs.size()) continue;
     const Samples s = column == Column::force    ? loading_samples(run, run.F_N, force_scale * run.radius_m * run.radius_m)
-                      : column == Column::radius ? loading_samples(run, run.a_m, run.radius_m, lagging_radius_slope)
+                      : column == Column::radius ? contact_edge_samples(run, io::FePhase::load)
                                                  : loading_samples(run, run.a_m, run.radius_m);
     if (s.ln_x.size() < 2) {
       if (j + 1 < runs.size()) continue;  // too few samples with contact: a deeper run has more
@@ -113,7 +128,7 @@ double fe_loading(const std::vector<io::FeRun>& runs, double x, Column column, d
     // Hertz at small h: F ~ h^{3/2}, a ~ h^{1/2} (Johnson 1985, eqs. 4.22-4.23).
     if (column == Column::force) return interpolate(s, x, 1.5);
     // The radius: from the run whose kept samples reach x (its last ones may
-    // lag, loading_samples); beyond the deepest, a ~ h^{1/2} (Hertz and
+    // lag, contact_edge_samples); beyond the deepest, a ~ h^{1/2} (Hertz and
     // Storakers alike; the last kept segment may be a jump of the edge).
     if (s.ln_x.back() < std::log(x) - 1e-12 && j + 1 < runs.size()) continue;
     return interpolate(s, x, 0.5, 0.5);
@@ -363,15 +378,7 @@ double fe_bonded_radius_over_R(const std::vector<io::FeRun>& runs, double x) {
 
 std::vector<std::size_t> fe_contact_edge_samples(const io::FeRun& run, io::FePhase phase) {
   if (phase == io::FePhase::tension) return {};
-  // fem's radius is the outermost penetrating point: at or inside the
-  // continuum edge on unloading too, touching it just before the edge leaves
-  // that point. So unloading is the same staircase read in increasing h, whose
-  // first sample of each step is the last one before a step down. (Measured,
-  // medium mesh, held-out h_max/R 0.0119: 0.104 with these samples, 0.128 with
-  // the first after each step down, 0.130 with all.)
-  std::vector<std::size_t> rows = rows_of(run, phase);
-  if (phase == io::FePhase::unload) std::reverse(rows.begin(), rows.end());
-  std::vector<std::size_t> kept = increasing_samples(run, rows, run.a_m, run.radius_m, lagging_radius_slope).index;
+  std::vector<std::size_t> kept = contact_edge_samples(run, phase).index;
   std::sort(kept.begin(), kept.end());
   return kept;
 }
@@ -391,7 +398,7 @@ io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::ve
     double F = fe_loading(runs, x, Column::force, o.reference_stress_Pa);
     double a = fe_loading(runs, x, Column::radius, 1.0);
     // The DEM needs F_L strictly increasing and a_L non-decreasing (the lagging
-    // FE radii are left out, loading_samples; hold a_L where it would still dip).
+    // FE radii are left out, contact_edge_samples; hold a_L where it would still dip).
     if (!t.loading_force.empty()) {
       F = std::max(F, t.loading_force.back() * (1 + 1e-12));
       a = std::max(a, t.loading_contact_radius.back());
@@ -409,7 +416,7 @@ io::LawTables build_law_tables(const std::vector<io::FeRun>& runs, const std::ve
     if (!o.bond_at_runs.empty()) {
       // F_b = sigma_eff pi a_FE(h_max)^2: the FE bonds the area it had in
       // contact at h_max, whose radius moves in steps of one surface
-      // quadrature point (loading_samples), so F_b,FE jumps with it while
+      // quadrature point (lagging_radius_slope), so F_b,FE jumps with it while
       // F_b,FE/(pi a_FE^2) is smooth in ln h_max (medium mesh: 1.63 -> 1.55
       // MPa over h_max/R 0.009-0.5, within 1 % of a smooth trend; F_b/h_max
       // scatters by +-25 %; with a_L instead the held-out pull-off was 10-16 %

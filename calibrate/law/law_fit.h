@@ -93,7 +93,7 @@ double fe_contact_radius_over_R(const std::vector<io::FeRun>& runs, double x);
 double fe_bonded_radius_over_R(const std::vector<io::FeRun>& runs, double x);
 
 // The rows of `run` on `phase` whose FE contact radius is the contact edge,
-// selected as a_L's samples are (law_fit.cpp, lagging_radius_slope): fem's
+// the one selection a_L is fitted through (law_fit.cpp, contact_edge_samples): fem's
 // radius moves one surface quadrature point at a time and sits still in
 // between, lagging the continuum edge, so only the sample right after each
 // step is the edge. Loading and reloading: the first sample of each step up

@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
+#include <variant>
 
+#include "calibrate/cli/law_command.h"
 #include "calibrate/law_check.h"
 #include "common/errors.h"
 #include "dem/law/law_tester.h"
@@ -138,6 +141,28 @@ TEST(LawCheck, TolerancesByBranchName) {
   for (const char* bad : {"pulloff=0.1", "load", "load=", "load=-1", "load=x", "load=nan", "=0.1"})
     EXPECT_THROW(parse_tolerance(bad, t), io::InputError) << bad;
   EXPECT_EQ(check_branches().size(), law_branches().size() + 3);
+}
+
+// One table of branches: the force branches in FePhase order, each branch's
+// built-in limit, and the [tolerance] key of `law` (its default the limit,
+// its doc what the residual measures) all come from check_branch_table().
+TEST(LawCheckBranches, EveryBranchHasItsLimitAndItsToleranceKey) {
+  const auto& table = check_branch_table();
+  ASSERT_EQ(check_branches().size(), table.size());
+  for (std::size_t b = 0; b < law_branches().size(); ++b) EXPECT_EQ(law_branches()[b], table[b].name);
+  EXPECT_EQ(law_branches()[static_cast<int>(io::FePhase::tension)], "tension");
+  const config::Schema schema = law_schema();
+  for (std::size_t b = 0; b < table.size(); ++b) {
+    EXPECT_EQ(check_branches()[b], table[b].name);
+    EXPECT_GT(builtin_tolerance(table[b].name), 0.0) << table[b].name;
+    const config::KeySpec* key = schema.find_key("tolerance." + table[b].name);
+    ASSERT_NE(key, nullptr) << table[b].name;
+    EXPECT_EQ(std::get<double>(key->default_value), builtin_tolerance(table[b].name)) << table[b].name;
+    EXPECT_EQ(key->doc, table[b].residual);
+  }
+  EXPECT_DOUBLE_EQ(builtin_tolerance("load"), 0.02);  // issue 5's limits
+  EXPECT_DOUBLE_EQ(builtin_tolerance(pull_off_branch), 0.05);
+  EXPECT_THROW(builtin_tolerance("loading"), std::logic_error);
 }
 
 // The tangential stiffness row: k_t = 8 G* a of the law against 8 G* a of the

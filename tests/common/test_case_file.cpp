@@ -302,6 +302,19 @@ TEST(CaseFile, LoadReadsAFileAndNamesIt) {
   std::filesystem::remove_all(dir);
 }
 
+// A case's paths are read from its file's folder; absolute ones, empty ones
+// and those of a case without a file are kept as given.
+TEST(CaseFile, PathsAreRelativeToTheCaseFilesFolder) {
+  EXPECT_EQ(resolve_relative_to("runs/a/case.toml", "law.h5"), std::filesystem::path("runs/a/law.h5"));
+  EXPECT_EQ(resolve_relative_to("/srv/case.toml", "../data/tests.csv"), std::filesystem::path("/srv/../data/tests.csv"));
+  EXPECT_EQ(resolve_relative_to("case.toml", "law.h5"), std::filesystem::path("law.h5"));  // case in the working dir
+  EXPECT_EQ(resolve_relative_to("runs/case.toml", "/abs/law.h5"), std::filesystem::path("/abs/law.h5"));
+  EXPECT_EQ(resolve_relative_to("", "law.h5"), std::filesystem::path("law.h5"));  // defaults and --set only
+  EXPECT_TRUE(resolve_relative_to("runs/case.toml", "").empty());                 // "" = no file, not the folder
+  const Case c = from_string(test_schema(), "", "cases/empty.toml");
+  EXPECT_EQ(resolve_relative_to(c.source(), "mesh.msh"), std::filesystem::path("cases/mesh.msh"));
+}
+
 TEST(CaseFile, ProgrammingErrorsAreLogicErrors) {
   const Case c = defaults(test_schema());
   EXPECT_THROW(c.real("geometry.refinement"), std::logic_error);  // an integer key
