@@ -97,7 +97,7 @@ int run_bench_compact(const config::Case& c, const io::OutputDir& out, const std
   const ContactLaw law = make_contact_law(c);
   std::filesystem::path file(c.string("packing.file"));
   if (file.empty()) throw case_error(c, "packing.file", "is empty; give the PREFIX.xyz of gen_packing.py");
-  if (file.is_relative() && !c.source().empty()) file = c.source().parent_path() / file;
+  file = config::resolve_relative_to(c.source(), file);
   Particles particles = read_xyz(file, c.real("packing.density_kg_per_m3"));
   const std::size_t n = particles.size();
   if (c.integer("run.threads") > 0) omp_set_num_threads(static_cast<int>(c.integer("run.threads")));

@@ -97,9 +97,7 @@ ContactLaw make_contact_law(const config::Case& c) {
     throw case_error(c, "law.file",
                      "is empty; law.family = \"tabulated\" needs the contact_law.h5 to read (make one with "
                      "greenbody-calibrate law or greenbody-dem law-table)");
-  std::filesystem::path path(file);
-  if (path.is_relative() && !c.source().empty()) path = c.source().parent_path() / path;
-  return ContactLaw(TabulatedNormal(io::read_law_file(path).tables), damping);
+  return ContactLaw(TabulatedNormal(io::read_law_file(config::resolve_relative_to(c.source(), file)).tables), damping);
 }
 
 io::InputError case_error(const config::Case& c, std::string_view dotted, std::string_view message) {

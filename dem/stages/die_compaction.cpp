@@ -427,9 +427,7 @@ void DieRun::fill() {
       if (file.empty())
         throw case_error(c_, "powder.size_table", "is empty; size_distribution = \"table\" needs the CSV "
                                                   "diameter_m,cumulative_number_fraction to read");
-      std::filesystem::path path(file);
-      if (path.is_relative() && !c_.source().empty()) path = c_.source().parent_path() / path;
-      sizes.table = read_size_table(path);
+      sizes.table = read_size_table(config::resolve_relative_to(c_.source(), file));
     }
     sizes.radius = R;
     sizes.log_sigma = c_.real("powder.log_sigma");

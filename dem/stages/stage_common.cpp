@@ -94,9 +94,7 @@ constexpr std::uint32_t oldest_checkpoint_version = 2;
 
 std::filesystem::path law_file_path(const config::Case& c) {
   if (c.string("law.family") != "tabulated") return {};
-  std::filesystem::path file = c.string("law.file");
-  if (file.is_relative() && !c.source().empty()) file = c.source().parent_path() / file;
-  return file;
+  return config::resolve_relative_to(c.source(), c.string("law.file"));
 }
 
 LawFileStamp law_file_stamp(const config::Case& c) {
