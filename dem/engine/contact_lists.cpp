@@ -54,17 +54,17 @@ void release(V& v) {
 // its running (inclusive) sums. Each thread sums its block, then adds the
 // totals of the blocks before it: the same integers as the serial loop.
 // block_sums: one per thread, shared.
-void team_running_sum(Index* a, std::size_t count, Index* block_sums) {
+void team_running_sum(Index* a, std::size_t count, Index* block_sums, TeamBarrier& barrier) {
   const auto [begin, end] = thread_share(count);
   const int t = omp_get_thread_num();
   Index sum = 0;
   for (std::size_t i = begin; i < end; ++i) sum += a[i];
   block_sums[t] = sum;
-#pragma omp barrier
+  barrier.wait(omp_get_num_threads());
   Index running = 0;
   for (int u = 0; u < t; ++u) running += block_sums[u];
   for (std::size_t i = begin; i < end; ++i) a[i] = running += a[i];
-#pragma omp barrier
+  barrier.wait(omp_get_num_threads());
 }
 
 // Called by every thread of a team (or alone): a stable counting sort of the
@@ -75,19 +75,19 @@ void team_running_sum(Index* a, std::size_t count, Index* block_sums) {
 // team (the parallel radix-sort pass: Zagha & Blelloch, Supercomputing '91).
 // tally: threads x keys, block_sums: threads, both shared scratch.
 void team_counting_sort(const Index* key, std::size_t count, std::size_t keys, Index* first, Index* order,
-                        Index* tally, Index* block_sums) {
+                        Index* tally, Index* block_sums, TeamBarrier& barrier) {
   const int t = omp_get_thread_num(), threads = omp_get_num_threads();
   Index* const mine = tally + static_cast<std::size_t>(t) * keys;
   std::fill(mine, mine + keys, Index(0));
   const auto [begin, end] = thread_share(count);
   for (std::size_t i = begin; i < end; ++i) ++mine[key[i]];
-#pragma omp barrier
+  barrier.wait(omp_get_num_threads());
   const auto [key_begin, key_end] = thread_share(keys);
   Index sum = 0;
   for (std::size_t c = key_begin; c < key_end; ++c)
     for (int u = 0; u < threads; ++u) sum += tally[static_cast<std::size_t>(u) * keys + c];
   block_sums[t] = sum;
-#pragma omp barrier
+  barrier.wait(omp_get_num_threads());
   Index running = 0;
   for (int u = 0; u < t; ++u) running += block_sums[u];
   for (std::size_t c = key_begin; c < key_end; ++c) {
@@ -100,32 +100,50 @@ void team_counting_sort(const Index* key, std::size_t count, std::size_t keys, I
     }
   }
   if (t == threads - 1) first[keys] = running;
-#pragma omp barrier
+  barrier.wait(omp_get_num_threads());
   for (std::size_t i = begin; i < end; ++i) order[mine[key[i]]++] = static_cast<Index>(i);
-#pragma omp barrier
+  barrier.wait(omp_get_num_threads());
 }
 
 int team_for(bool parallel) { return parallel ? std::max(1, omp_get_max_threads()) : 1; }
 
 }  // namespace
 
-void ContactLists::build(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box,
-                         double skin, bool parallel) {
+void ContactLists::check_build(const Particles& particles, const PeriodicBox& box, double skin) const {
   if (particles.size() >= std::size_t(0xffffffffu))
     throw std::length_error("contact lists: more particles than 32-bit indices can address");
-  build_pairs(particles, box, skin, parallel);
-  build_walls(particles, walls, skin, parallel);
-  const std::size_t n = particles.size();
-  position_at_build_.resize(n);  // Vec3 is left uninitialised: the team writes it
-  const Vec3* const x = particles.position.data();
-  Vec3* const x_built = position_at_build_.data();
+  const double cutoff = 2.0 * particles.largest_radius() + skin;
+  for (int k = 0; k < 3; ++k)
+    if (box.periodic[k] && std::floor(box.length[k] / cutoff) < 3)
+      throw std::invalid_argument("periodic box: L_" + std::string(1, char('x' + k)) + " = " +
+                                  std::to_string(box.length[k]) +
+                                  " m must be at least three cutoffs 3 (2 R_max + skin) = " +
+                                  std::to_string(3 * cutoff) + " m (minimum image and the 27-cell stencil)");
+}
+
+void ContactLists::build(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box,
+                         double skin, bool parallel) {
+  check_build(particles, box, skin);
+  TeamBarrier barrier;
 #pragma omp parallel num_threads(team_for(parallel)) if (parallel)
-  {
-    const auto [begin, end] = thread_share(n);
-    std::copy(x + begin, x + end, x_built + begin);
+  build_on_team(particles, walls, box, skin, barrier);
+}
+
+void ContactLists::build_on_team(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box,
+                                 double skin, TeamBarrier& barrier) {
+  const int threads = omp_get_num_threads();
+  build_pairs(particles, box, skin, barrier);
+  build_walls(particles, walls, skin, barrier);
+  const std::size_t n = particles.size();
+  if (omp_get_thread_num() == 0) {
+    position_at_build_.resize(n);  // Vec3 is left uninitialised: the team writes it
+    wall_point_at_build_.resize(walls.size());
+    for (std::size_t w = 0; w < walls.size(); ++w) wall_point_at_build_[w] = walls[w].point;
   }
-  wall_point_at_build_.resize(walls.size());
-  for (std::size_t w = 0; w < walls.size(); ++w) wall_point_at_build_[w] = walls[w].point;
+  barrier.wait(threads);
+  const auto [begin, end] = thread_share(n);
+  std::copy(particles.position.data() + begin, particles.position.data() + end, position_at_build_.data() + begin);
+  barrier.wait(threads);  // every thread returns with the whole lists
 }
 
 // Every stage runs on the team, on fixed blocks (thread_share), so the lists
@@ -139,7 +157,10 @@ void ContactLists::build(const Particles& particles, const std::vector<Wall>& wa
 // allocated, the old rows before the new transposed index (peak memory:
 // old and new rows with their states, 2 x 52 B per candidate for
 // Hertz–Mindlin, plus the candidate buffers, 4 B).
-void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_setting, double skin, bool parallel) {
+void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_setting, double skin, TeamBarrier& barrier) {
+  const int me = omp_get_thread_num(), threads = omp_get_num_threads();
+  const auto sync = [&] { barrier.wait(threads); };
+  BuildScratch& S = scratch_;
   const std::size_t n = P.size();
   // By value: the candidate loop below stores into its buffers, and through a
   // reference the box would be re-read after every store. FastBox: the same
@@ -147,11 +168,37 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
   const PeriodicBox box = box_setting;
   const FastBox fast_box(box);
   const double cutoff = 2.0 * P.largest_radius() + skin;
-  const int team = team_for(parallel);
   const Vec3* const position = P.position.data();
   const double* const radius = P.radius.data();
+  const bool had_rows = pair_offsets_.size() == n + 1;  // a previous build for these particles
 
-  // The grid: cells at least one cutoff wide. Periodic directions span [0, L);
+  if (me == 0) {
+    release(second_offsets_);  // rebuilt at the end from the new rows
+    release(second_entries_);
+    S.extent.assign(6 * static_cast<std::size_t>(threads), 0.0);
+    S.block_sums.assign(static_cast<std::size_t>(threads), 0);
+    S.new_offsets.resize(n + 1);
+    S.cell_of.resize(n);
+    S.members.resize(n);
+  }
+  // The particles' extent in the open directions: each thread's block, then
+  // every thread combines the blocks (min and max: exact in any order).
+  const auto [begin, end] = thread_share(n);
+  {
+    Vec3 a = Vec3::Constant(std::numeric_limits<double>::infinity()), b = -a;
+    for (std::size_t i = begin; i < end; ++i) {
+      a = a.cwiseMin(position[i]);
+      b = b.cwiseMax(position[i]);
+    }
+    sync();  // S sized
+    for (int k = 0; k < 3; ++k) {
+      S.extent[6 * static_cast<std::size_t>(me) + k] = a[k];
+      S.extent[6 * static_cast<std::size_t>(me) + 3 + k] = b[k];
+    }
+  }
+  sync();
+  // The grid (the same on every thread): cells at least one cutoff wide.
+  // Periodic directions span [0, L) (check_build: at least three cells);
   // open ones the particles' extent.
   std::array<double, 3> lo{}, width{};
   std::array<long, 3> cells{1, 1, 1};
@@ -162,171 +209,152 @@ void ContactLists::build_pairs(const Particles& P, const PeriodicBox& box_settin
       extent = box.length[k];
     } else {
       double a = std::numeric_limits<double>::infinity(), b = -a;
-#pragma omp parallel for num_threads(team) schedule(static) reduction(min : a) reduction(max : b) if (parallel)
-      for (std::size_t i = 0; i < n; ++i) {
-        a = std::min(a, position[i][k]);
-        b = std::max(b, position[i][k]);
+      for (int t = 0; t < threads; ++t) {
+        a = std::min(a, S.extent[6 * static_cast<std::size_t>(t) + k]);
+        b = std::max(b, S.extent[6 * static_cast<std::size_t>(t) + 3 + k]);
       }
       if (n == 0) a = b = 0;
       lo[k] = a;
       extent = std::max(b - a, cutoff);
     }
     cells[k] = std::max(1L, static_cast<long>(std::floor(extent / cutoff)));
-    if (box.periodic[k] && cells[k] < 3)
-      throw std::invalid_argument("periodic box: L_" + std::string(1, char('x' + k)) + " = " +
-                                  std::to_string(box.length[k]) +
-                                  " m must be at least three cutoffs 3 (2 R_max + skin) = " +
-                                  std::to_string(3 * cutoff) + " m (minimum image and the 27-cell stencil)");
     if (!box.periodic[k]) cells[k] = std::min(cells[k], 1024L);  // a stray particle must not explode the grid
     width[k] = extent / static_cast<double>(cells[k]);
   }
   const long n_cells = cells[0] * cells[1] * cells[2];
-
-  release(second_offsets_);  // rebuilt at the end from the new rows
-  release(second_entries_);
-  const bool had_rows = pair_offsets_.size() == n + 1;  // a previous build for these particles
-  IndexVector new_offsets(n + 1), new_partner;
-  UninitializedVector<ContactState> new_state;
-  UninitializedVector<ContactBranchCache> new_cache;
   // The cell list (scratch of this build): each particle's cell, the
   // particles of each cell in ascending order.
-  IndexVector cell_of(n), cell_start(static_cast<std::size_t>(n_cells) + 1), members(n),
-      tally(static_cast<std::size_t>(team) * static_cast<std::size_t>(n_cells));
-  std::vector<Index> block_sums(static_cast<std::size_t>(team));
-
+  if (me == 0) {
+    S.cell_start.resize(static_cast<std::size_t>(n_cells) + 1);
+    S.tally.resize(static_cast<std::size_t>(threads) * static_cast<std::size_t>(n_cells));
+  }
   const auto coordinate = [&](double x, int k) {
     const long c = static_cast<long>((x - lo[k]) / width[k]);
     return std::clamp(c, 0L, cells[k] - 1);
   };
-#pragma omp parallel num_threads(team) if (parallel)
-  {
-    const auto [begin, end] = thread_share(n);
-    for (std::size_t i = begin; i < end; ++i) {
-      const Vec3& x = position[i];
-      cell_of[i] =
-          static_cast<Index>(coordinate(x.x(), 0) + cells[0] * (coordinate(x.y(), 1) + cells[1] * coordinate(x.z(), 2)));
-    }
-#pragma omp barrier
-    team_counting_sort(cell_of.data(), n, static_cast<std::size_t>(n_cells), cell_start.data(), members.data(),
-                       tally.data(), block_sums.data());
+  for (std::size_t i = begin; i < end; ++i) {
+    const Vec3& x = position[i];
+    S.cell_of[i] =
+        static_cast<Index>(coordinate(x.x(), 0) + cells[0] * (coordinate(x.y(), 1) + cells[1] * coordinate(x.z(), 2)));
+  }
+  sync();
+  team_counting_sort(S.cell_of.data(), n, static_cast<std::size_t>(n_cells), S.cell_start.data(), S.members.data(),
+                     S.tally.data(), S.block_sums.data(), barrier);
 
-    // Pass 1: this thread's rows, sorted, into its buffer. The stencil (the
-    // member ranges of the 27 cells around a cell, x-neighbours merged into
-    // one range where they are consecutive) is made once per cell: the
-    // particles are in cell order (Engine sorts them), so consecutive rows
-    // mostly share it.
-    std::vector<Index> mine;
-    if (had_rows) mine.reserve(pair_offsets_[end] - pair_offsets_[begin] + (pair_offsets_[end] - pair_offsets_[begin]) / 8);
-    std::array<std::pair<Index, Index>, 27> ranges;
-    int n_ranges = 0;
-    long stencil_cell = -1;
-    const Index* const start = cell_start.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::size_t first = mine.size();
-      const Vec3 xi = position[i];
-      const double Ri = radius[i];
-      const long c = cell_of[i];
-      if (c != stencil_cell) {
-        stencil_cell = c;
-        n_ranges = 0;
-        const long cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
-        for (long dz = -1; dz <= 1; ++dz) {
-          long z = cz + dz;
-          if (box.periodic[2]) z = z < 0 ? z + cells[2] : (z >= cells[2] ? z - cells[2] : z);  // |dz| <= 1
-          else if (z < 0 || z >= cells[2]) continue;
-          for (long dy = -1; dy <= 1; ++dy) {
-            long y = cy + dy;
-            if (box.periodic[1]) y = y < 0 ? y + cells[1] : (y >= cells[1] ? y - cells[1] : y);
-            else if (y < 0 || y >= cells[1]) continue;
-            const long row = cells[0] * (y + cells[1] * z);
-            if (cx >= 1 && cx + 1 < cells[0]) {  // cells cx-1, cx, cx+1 hold consecutive members
-              ranges[n_ranges++] = {start[row + cx - 1], start[row + cx + 2]};
-              continue;
-            }
-            for (long dx = -1; dx <= 1; ++dx) {
-              long x = cx + dx;
-              if (box.periodic[0]) x = x < 0 ? x + cells[0] : (x >= cells[0] ? x - cells[0] : x);
-              else if (x < 0 || x >= cells[0]) continue;
-              ranges[n_ranges++] = {start[row + x], start[row + x + 1]};
-            }
+  // Pass 1: this thread's rows, sorted, into its buffer. The stencil (the
+  // member ranges of the 27 cells around a cell, x-neighbours merged into
+  // one range where they are consecutive) is made once per cell: the
+  // particles are in cell order (Engine sorts them), so consecutive rows
+  // mostly share it.
+  std::vector<Index> mine;
+  if (had_rows) mine.reserve(pair_offsets_[end] - pair_offsets_[begin] + (pair_offsets_[end] - pair_offsets_[begin]) / 8);
+  std::array<std::pair<Index, Index>, 27> ranges;
+  int n_ranges = 0;
+  long stencil_cell = -1;
+  const Index* const start = S.cell_start.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::size_t first = mine.size();
+    const Vec3 xi = position[i];
+    const double Ri = radius[i];
+    const long c = S.cell_of[i];
+    if (c != stencil_cell) {
+      stencil_cell = c;
+      n_ranges = 0;
+      const long cx = c % cells[0], cy = (c / cells[0]) % cells[1], cz = c / (cells[0] * cells[1]);
+      for (long dz = -1; dz <= 1; ++dz) {
+        long z = cz + dz;
+        if (box.periodic[2]) z = z < 0 ? z + cells[2] : (z >= cells[2] ? z - cells[2] : z);  // |dz| <= 1
+        else if (z < 0 || z >= cells[2]) continue;
+        for (long dy = -1; dy <= 1; ++dy) {
+          long y = cy + dy;
+          if (box.periodic[1]) y = y < 0 ? y + cells[1] : (y >= cells[1] ? y - cells[1] : y);
+          else if (y < 0 || y >= cells[1]) continue;
+          const long row = cells[0] * (y + cells[1] * z);
+          if (cx >= 1 && cx + 1 < cells[0]) {  // cells cx-1, cx, cx+1 hold consecutive members
+            ranges[n_ranges++] = {start[row + cx - 1], start[row + cx + 2]};
+            continue;
+          }
+          for (long dx = -1; dx <= 1; ++dx) {
+            long x = cx + dx;
+            if (box.periodic[0]) x = x < 0 ? x + cells[0] : (x >= cells[0] ? x - cells[0] : x);
+            else if (x < 0 || x >= cells[0]) continue;
+            ranges[n_ranges++] = {start[row + x], start[row + x + 1]};
           }
         }
       }
-      for (int r = 0; r < n_ranges; ++r)
-        for (Index m = ranges[r].first, m_end = ranges[r].second; m < m_end; ++m) {
-          const Index j = members[m];
-          if (j <= i) continue;
-          const double reach = Ri + radius[j] + skin;
-          if (fast_box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
-        }
-      // A bonded contact stays a candidate however far it has opened: its
-      // bond is the law's to break, not the list's to forget.
-      if (had_rows)
-        for (Index k = pair_offsets_[i]; k < pair_offsets_[i + 1]; ++k)
-          if (pair_state_[k].bond == BondState::intact) mine.push_back(pair_partner_[k]);
-      std::sort(mine.begin() + static_cast<long>(first), mine.end());
-      mine.erase(std::unique(mine.begin() + static_cast<long>(first), mine.end()), mine.end());
-      new_offsets[i + 1] = static_cast<Index>(mine.size() - first);
     }
-#pragma omp master
-    new_offsets[0] = 0;
-    team_running_sum(new_offsets.data() + 1, n, block_sums.data());
-#pragma omp single
-    {
-      release(cell_of);  // the cell list is done with: give it back before the new histories
-      release(cell_start);
-      release(members);
-      release(tally);
-      new_partner.resize(new_offsets[n]);  // unconstructed: written row by row below
-      new_state.resize(new_offsets[n]);
-      if (branch_cache_) new_cache.resize(new_offsets[n]);
-    }
-    // Pass 2: the same blocks, so this thread reads its buffer back in
-    // order; then the history merge of each row.
-    const Index* cursor = mine.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      const Index b = new_offsets[i], e = new_offsets[i + 1];
-      std::copy(cursor, cursor + (e - b), new_partner.data() + b);
-      cursor += e - b;
-      if (had_rows) {
-        const Index ob = pair_offsets_[i], oe = pair_offsets_[i + 1];
-        merge_row(pair_partner_.data() + ob, pair_state_.data() + ob, branch_cache_ ? pair_cache_.data() + ob : nullptr,
-                  oe - ob, new_partner.data() + b, new_state.data() + b,
-                  branch_cache_ ? new_cache.data() + b : nullptr, e - b);
-      } else {
-        for (Index k = b; k < e; ++k) ::new (static_cast<void*>(new_state.data() + k)) ContactState{};
-        if (branch_cache_)
-          for (Index k = b; k < e; ++k) ::new (static_cast<void*>(new_cache.data() + k)) ContactBranchCache{};
+    for (int r = 0; r < n_ranges; ++r)
+      for (Index m = ranges[r].first, m_end = ranges[r].second; m < m_end; ++m) {
+        const Index j = S.members[m];
+        if (j <= i) continue;
+        const double reach = Ri + radius[j] + skin;
+        if (fast_box.minimum_image(xi - position[j]).squaredNorm() < reach * reach) mine.push_back(j);
       }
+    // A bonded contact stays a candidate however far it has opened: its
+    // bond is the law's to break, not the list's to forget.
+    if (had_rows)
+      for (Index k = pair_offsets_[i]; k < pair_offsets_[i + 1]; ++k)
+        if (pair_state_[k].bond == BondState::intact) mine.push_back(pair_partner_[k]);
+    std::sort(mine.begin() + static_cast<long>(first), mine.end());
+    mine.erase(std::unique(mine.begin() + static_cast<long>(first), mine.end()), mine.end());
+    S.new_offsets[i + 1] = static_cast<Index>(mine.size() - first);
+  }
+  if (me == 0) S.new_offsets[0] = 0;
+  team_running_sum(S.new_offsets.data() + 1, n, S.block_sums.data(), barrier);
+  if (me == 0) {
+    release(S.cell_of);  // the cell list is done with: give it back before the new histories
+    release(S.cell_start);
+    release(S.members);
+    release(S.tally);
+    S.new_partner.resize(S.new_offsets[n]);  // unconstructed: written row by row below
+    S.new_state.resize(S.new_offsets[n]);
+    if (branch_cache_) S.new_cache.resize(S.new_offsets[n]);
+  }
+  sync();
+  // Pass 2: the same blocks, so this thread reads its buffer back in
+  // order; then the history merge of each row.
+  const Index* cursor = mine.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    const Index b = S.new_offsets[i], e = S.new_offsets[i + 1];
+    std::copy(cursor, cursor + (e - b), S.new_partner.data() + b);
+    cursor += e - b;
+    if (had_rows) {
+      const Index ob = pair_offsets_[i], oe = pair_offsets_[i + 1];
+      merge_row(pair_partner_.data() + ob, pair_state_.data() + ob, branch_cache_ ? pair_cache_.data() + ob : nullptr,
+                oe - ob, S.new_partner.data() + b, S.new_state.data() + b,
+                branch_cache_ ? S.new_cache.data() + b : nullptr, e - b);
+    } else {
+      for (Index k = b; k < e; ++k) ::new (static_cast<void*>(S.new_state.data() + k)) ContactState{};
+      if (branch_cache_)
+        for (Index k = b; k < e; ++k) ::new (static_cast<void*>(S.new_cache.data() + k)) ContactBranchCache{};
     }
   }
-  pair_offsets_.swap(new_offsets);
-  pair_partner_.swap(new_partner);
-  pair_state_.swap(new_state);
-  pair_cache_.swap(new_cache);
-  release(new_offsets);  // the old rows
-  release(new_partner);
-  release(new_state);
-  release(new_cache);
-
-  // Transpose: the entries where each particle is the second body, in
-  // ascending entry (= ascending first body: rows are stored in order).
-  const std::size_t entries = pair_partner_.size();
-  second_offsets_.resize(n + 1);
-  second_entries_.resize(entries);
-  IndexVector tally_j(static_cast<std::size_t>(team) * n);
-#pragma omp parallel num_threads(team) if (parallel)
-  team_counting_sort(pair_partner_.data(), entries, n, second_offsets_.data(), second_entries_.data(), tally_j.data(),
-                     block_sums.data());
+  sync();  // every row merged: the old rows are read no more
+  if (me == 0) {
+    pair_offsets_.swap(S.new_offsets);
+    pair_partner_.swap(S.new_partner);
+    pair_state_.swap(S.new_state);
+    pair_cache_.swap(S.new_cache);
+    release(S.new_offsets);  // the old rows
+    release(S.new_partner);
+    release(S.new_state);
+    release(S.new_cache);
+    // Transpose: the entries where each particle is the second body, in
+    // ascending entry (= ascending first body: rows are stored in order).
+    second_offsets_.resize(n + 1);
+    second_entries_.resize(pair_partner_.size());
+    S.tally.resize(static_cast<std::size_t>(threads) * n);
+  }
+  sync();
+  team_counting_sort(pair_partner_.data(), pair_partner_.size(), n, second_offsets_.data(), second_entries_.data(),
+                     S.tally.data(), S.block_sums.data(), barrier);
+  if (me == 0) release(S.tally);  // the team is past the sort's last barrier: nobody reads it
 }
 
-void ContactLists::build_walls(const Particles& P, const std::vector<Wall>& walls, double skin, bool parallel) {
+void ContactLists::build_walls(const Particles& P, const std::vector<Wall>& walls, double skin, TeamBarrier& barrier) {
+  const int me = omp_get_thread_num(), threads = omp_get_num_threads();
+  BuildScratch& S = scratch_;
   const std::size_t n = P.size();
-  const int team = team_for(parallel);
-  IndexVector new_offsets(n + 1), new_index;
-  UninitializedVector<ContactState> new_state;
-  UninitializedVector<ContactBranchCache> new_cache;
-  std::vector<Index> block_sums(static_cast<std::size_t>(team));
   const bool had_rows = wall_offsets_.size() == n + 1;
   const auto bonded = [&](std::size_t i, std::size_t w) {  // kept however far it opened (see build_pairs)
     if (!had_rows) return false;
@@ -337,38 +365,40 @@ void ContactLists::build_walls(const Particles& P, const std::vector<Wall>& wall
   const auto near = [&](std::size_t i, std::size_t w) {
     return walls[w].proximity(P.position[i]).distance < P.radius[i] + skin || bonded(i, w);
   };
-#pragma omp parallel num_threads(team) if (parallel)
-  {
-    const auto [begin, end] = thread_share(n);
-    for (std::size_t i = begin; i < end; ++i) {
-      Index count = 0;
-      for (std::size_t w = 0; w < walls.size(); ++w) count += near(i, w) ? 1 : 0;
-      new_offsets[i + 1] = count;
-    }
-#pragma omp master
-    new_offsets[0] = 0;
-    team_running_sum(new_offsets.data() + 1, n, block_sums.data());
-#pragma omp single
-    {
-      new_index.resize(new_offsets[n]);  // unconstructed: written row by row below
-      new_state.resize(new_offsets[n]);
-      if (branch_cache_) new_cache.resize(new_offsets[n]);
-    }
-    for (std::size_t i = begin; i < end; ++i) {
-      const Index b = new_offsets[i];
-      Index e = b;
-      for (std::size_t w = 0; w < walls.size(); ++w)
-        if (near(i, w)) new_index[e++] = static_cast<Index>(w);
-      const Index ob = had_rows ? wall_offsets_[i] : 0, oe = had_rows ? wall_offsets_[i + 1] : 0;
-      merge_row(wall_index_.data() + ob, wall_state_.data() + ob, branch_cache_ ? wall_cache_.data() + ob : nullptr,
-                oe - ob, new_index.data() + b, new_state.data() + b, branch_cache_ ? new_cache.data() + b : nullptr,
-                e - b);
-    }
+  if (me == 0) S.new_offsets.resize(n + 1);
+  barrier.wait(threads);
+  const auto [begin, end] = thread_share(n);
+  for (std::size_t i = begin; i < end; ++i) {
+    Index count = 0;
+    for (std::size_t w = 0; w < walls.size(); ++w) count += near(i, w) ? 1 : 0;
+    S.new_offsets[i + 1] = count;
   }
-  wall_offsets_.swap(new_offsets);
-  wall_index_.swap(new_index);
-  wall_state_.swap(new_state);
-  wall_cache_.swap(new_cache);
+  if (me == 0) S.new_offsets[0] = 0;
+  team_running_sum(S.new_offsets.data() + 1, n, S.block_sums.data(), barrier);
+  if (me == 0) {
+    S.new_partner.resize(S.new_offsets[n]);  // the walls' indices, unconstructed: written row by row below
+    S.new_state.resize(S.new_offsets[n]);
+    if (branch_cache_) S.new_cache.resize(S.new_offsets[n]);
+  }
+  barrier.wait(threads);
+  for (std::size_t i = begin; i < end; ++i) {
+    const Index b = S.new_offsets[i];
+    Index e = b;
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (near(i, w)) S.new_partner[e++] = static_cast<Index>(w);
+    const Index ob = had_rows ? wall_offsets_[i] : 0, oe = had_rows ? wall_offsets_[i + 1] : 0;
+    merge_row(wall_index_.data() + ob, wall_state_.data() + ob, branch_cache_ ? wall_cache_.data() + ob : nullptr,
+              oe - ob, S.new_partner.data() + b, S.new_state.data() + b,
+              branch_cache_ ? S.new_cache.data() + b : nullptr, e - b);
+  }
+  barrier.wait(threads);
+  if (me == 0) {
+    wall_offsets_.swap(S.new_offsets);
+    wall_index_.swap(S.new_partner);
+    wall_state_.swap(S.new_state);
+    wall_cache_.swap(S.new_cache);
+    S = BuildScratch{};  // the old wall rows and the rest of the scratch
+  }
 }
 
 double ContactLists::largest_particle_displacement(const Particles& P, const PeriodicBox& box, bool parallel) const {

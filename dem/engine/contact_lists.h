@@ -27,7 +27,7 @@
 // particle in a fixed order without atomics: results are bitwise the same for
 // any thread count.
 //
-// A build runs wholly on the OpenMP team (contact_lists.cpp: the cell fill and
+// A build runs wholly on an OpenMP team (contact_lists.cpp: the cell fill and
 // the transpose as stable counting sorts, the offsets as running sums, rows
 // and merge per row, the new arrays first written by the thread owning them),
 // with the same lists for any team; what it replaces is released as soon as
@@ -42,6 +42,7 @@
 
 #include "dem/engine/particles.h"
 #include "dem/engine/periodic_box.h"
+#include "dem/engine/team_barrier.h"
 #include "dem/engine/walls.h"
 
 namespace greenbody::dem {
@@ -142,6 +143,15 @@ class ContactLists {
   // (the lists do not depend on it).
   void build(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box, double skin,
              bool parallel = true);
+  // The same build called by every thread of the current OpenMP team (e.g.
+  // the engine's step loop, which then need not leave its team), its phases
+  // separated by `barrier`; the same lists for any team. It cannot throw
+  // what build() refuses: call check_build first, outside the team.
+  void build_on_team(const Particles& particles, const std::vector<Wall>& walls, const PeriodicBox& box, double skin,
+                     TeamBarrier& barrier);
+  // Throws what a build refuses: 2^32 particles or more, a periodic length
+  // under three cutoffs 3 (2 R_max + skin).
+  void check_build(const Particles& particles, const PeriodicBox& box, double skin) const;
 
   // Largest displacement of a particle and of a wall since the last build [m].
   double largest_particle_displacement(const Particles& particles, const PeriodicBox& box,
@@ -214,10 +224,22 @@ class ContactLists {
   void drop_particles(const std::vector<long>& new_index, std::size_t kept);
 
  private:
-  void build_pairs(const Particles& particles, const PeriodicBox& box, double skin, bool parallel);
-  void build_walls(const Particles& particles, const std::vector<Wall>& walls, double skin, bool parallel);
+  void build_pairs(const Particles& particles, const PeriodicBox& box, double skin, TeamBarrier& barrier);
+  void build_walls(const Particles& particles, const std::vector<Wall>& walls, double skin, TeamBarrier& barrier);
 
   using IndexVector = UninitializedVector<Index>;
+  // What the threads of a build share (made by thread 0 between barriers,
+  // empty outside a build): the new rows (pairs, then walls), the cell list,
+  // counting-sort tallies, running-sum blocks, each thread's extent.
+  struct BuildScratch {
+    IndexVector new_offsets, new_partner;  // new_partner: a wall row's wall indices in build_walls
+    UninitializedVector<ContactState> new_state;
+    UninitializedVector<ContactBranchCache> new_cache;
+    IndexVector cell_of, cell_start, members, tally;
+    std::vector<Index> block_sums;
+    std::vector<double> extent;  // per thread: lowest x, y, z, highest x, y, z
+  };
+  BuildScratch scratch_;
   IndexVector pair_offsets_{0}, pair_partner_;
   bool branch_cache_ = true;
   UninitializedVector<ContactState> pair_state_;

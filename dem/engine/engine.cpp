@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 #include <type_traits>
 
 namespace greenbody::dem {
@@ -149,34 +150,46 @@ void Engine::sort_particles() {
 }
 
 void Engine::rebuild_lists() {
+  lists_.check_build(particles_, settings_.box, settings_.skin);
+  const int team = team_size();
+#pragma omp parallel num_threads(team) if (team > 1)
+  rebuild_on_team();
+}
+
+void Engine::rebuild_on_team() {
+  const int me = omp_get_thread_num(), threads = omp_get_num_threads();
   // The contact slots are rewritten for the new entries anyway: give them
   // back first, so that they do not add to the build's peak memory (old and
   // new lists coexist during the build; issue 6, <= 1 KB per particle).
-  decltype(pair_forces_)().swap(pair_forces_);
-  decltype(pair_touching_)().swap(pair_touching_);
-  decltype(wall_forces_)().swap(wall_forces_);
-  lists_.build(particles_, walls_, settings_.box, settings_.skin, parallel());
+  if (me == 0) {
+    decltype(pair_forces_)().swap(pair_forces_);
+    decltype(pair_touching_)().swap(pair_touching_);
+    decltype(wall_forces_)().swap(wall_forces_);
+  }
+  lists_.build_on_team(particles_, walls_, settings_.box, settings_.skin, barrier_);  // its first wait orders the swaps
   // The entries changed: every slot starts empty (the force loop writes the
   // touching ones and clears a slot only when its contact opens). Cleared by
   // the team (the storage is unconstructed): no serial pass pages them in.
   const std::size_t pairs = lists_.pair_entries(), wall_entries = lists_.wall_entries();
-  pair_forces_.resize(pairs);
-  pair_touching_.resize(pairs);
-  wall_forces_.resize(wall_entries);
+  if (me == 0) {
+    pair_forces_.resize(pairs);
+    pair_touching_.resize(pairs);
+    wall_forces_.resize(wall_entries);
+  }
+  barrier_.wait(threads);
   PairForce* const slots = pair_forces_.data();
   std::uint8_t* const touching = pair_touching_.data();
   WallForce* const wall_slots = wall_forces_.data();
-  const int team = team_size();
-#pragma omp parallel num_threads(team) if (team > 1)
-  {
-    const auto [begin, end] = thread_share(pairs);
-    for (std::size_t k = begin; k < end; ++k) ::new (static_cast<void*>(slots + k)) PairForce{};
-    std::fill(touching + begin, touching + end, std::uint8_t(0));
-    const auto [wall_begin, wall_end] = thread_share(wall_entries);
-    for (std::size_t q = wall_begin; q < wall_end; ++q) ::new (static_cast<void*>(wall_slots + q)) WallForce{};
+  const auto [begin, end] = thread_share(pairs);
+  for (std::size_t k = begin; k < end; ++k) ::new (static_cast<void*>(slots + k)) PairForce{};
+  std::fill(touching + begin, touching + end, std::uint8_t(0));
+  const auto [wall_begin, wall_end] = thread_share(wall_entries);
+  for (std::size_t q = wall_begin; q < wall_end; ++q) ::new (static_cast<void*>(wall_slots + q)) WallForce{};
+  if (me == 0) {
+    cut_rows(threads);
+    ++rebuilds_;
   }
-  cut_rows(team);
-  ++rebuilds_;
+  barrier_.wait(threads);  // every slot cleared, the new blocks cut
 }
 
 int Engine::team_size() const { return parallel() ? omp_get_max_threads() : 1; }
@@ -257,7 +270,6 @@ long Engine::team_steps(long steps, bool drifted) {
   const int team = team_size();
   if (rows_of_thread_.size() != static_cast<std::size_t>(team) + 1 || rows_of_thread_.back() != particles_.size())
     cut_rows(team);  // a new team size, or another system (restored, resized)
-  const bool built = lists_.built_for(n, walls_.size());
   Vec3* const x = P.position.data();
   Vec3* const v = P.velocity.data();
   Vec3* const w = P.angular_velocity.data();
@@ -265,54 +277,68 @@ long Engine::team_steps(long steps, bool drifted) {
   const Vec3* const T = P.torque.data();
   const double* const inv_m = P.inverse_mass.data();
   const double* const inv_I = P.inverse_inertia.data();
-  const Vec3* const x_built = built ? lists_.position_at_build_data() : nullptr;
-  double* const largest = largest_step_.data();
-  long completed = steps;
   if (settings_.track_slip_energy) slip_rows_.assign(2 * n, 0.0);
+  lists_.check_build(P, settings_.box, settings_.skin);  // what a rebuild inside the team cannot throw
+  // The walls move on the master, after its own wall totals of the last
+  // step (which the servo reads), before the barrier that ends the drift.
+  const auto move_walls = [&] {
+    for (Wall& wall : walls_) {
+      wall.servo();  // force control: velocity from the last evaluation's force error
+      wall.advance(dt);
+    }
+  };
+  // One particle's opening half kick and drift, and how far it got from
+  // where the lists were built (x_built null: not built yet).
+  const auto kick_drift = [&](std::size_t i, double& largest_d2, const Vec3* x_built) {
+    const Vec3 v_i = v[i] + (half * inv_m[i]) * F[i];
+    v[i] = v_i;
+    w[i] += (half * inv_I[i]) * T[i];
+    Vec3 x_i = x[i] + dt * v_i;
+    box.wrap(x_i);
+    x[i] = x_i;
+    if (x_built) largest_d2 = std::max(largest_d2, box.minimum_image(x_i - x_built[i]).squaredNorm());
+  };
   law_.visit([&](const auto& normal) {
 #pragma omp parallel num_threads(team) if (team > 1)
     {
-      const auto [begin, end] = my_rows();
+      std::size_t begin, end;
+      std::tie(begin, end) = my_rows();
       const int threads = omp_get_num_threads();
       const int me = omp_get_thread_num();
+      const Vec3* x_built = lists_.built_for(n, walls_.size()) ? lists_.position_at_build_data() : nullptr;
       for (long s = 0; s < steps; ++s) {
         if (s > 0 || !drifted) {
-          // Kick and drift of the thread's block, measuring how far each
-          // particle got from where the lists were built. The walls move on
-          // the master (after its own wall totals of the last step, which
-          // the servo reads).
-          if (me == 0)
-            for (Wall& wall : walls_) {
-              wall.servo();  // force control: velocity from the last evaluation's force error
-              wall.advance(dt);
-            }
-          double largest_d2 = 0;
-          for (std::size_t i = begin; i < end; ++i) {
-            const Vec3 v_i = v[i] + (half * inv_m[i]) * F[i];
-            v[i] = v_i;
-            w[i] += (half * inv_I[i]) * T[i];
-            Vec3 x_i = x[i] + dt * v_i;
-            box.wrap(x_i);
-            x[i] = x_i;
-            if (built) largest_d2 = std::max(largest_d2, box.minimum_image(x_i - x_built[i]).squaredNorm());
+          if (s == 0) {  // later steps' kick and drift are fused into the step before's sums
+            if (me == 0) move_walls();
+            double largest_d2 = 0;
+            for (std::size_t i = begin; i < end; ++i) kick_drift(i, largest_d2, x_built);
+            largest_step_[8 * static_cast<std::size_t>(me)] = largest_d2;
           }
-          largest[8 * static_cast<std::size_t>(me)] = largest_d2;
           barrier_.wait(threads);
           // Every thread takes the same decision from the same numbers (no
           // second barrier to hand it round). A thread rewrites its maximum
           // only after the next barrier, when every thread has decided.
           double d2 = 0;
-          for (int t = 0; t < threads; ++t) d2 = std::max(d2, largest[8 * static_cast<std::size_t>(t)]);
+          for (int t = 0; t < threads; ++t) d2 = std::max(d2, largest_step_[8 * static_cast<std::size_t>(t)]);
           const bool rebuild = lists_outdated(std::sqrt(d2));
           if (me == 0) {
             phase_seconds_.drift += seconds_since(t0);
             t0 = clock::now();
-            if (rebuild) completed = s;
           }
-          if (rebuild) break;  // every thread: the lists are rebuilt outside the team
+          if (rebuild) {
+            // On the team (no fork, no libgomp barrier): new lists, slots and blocks.
+            rebuild_on_team();
+            std::tie(begin, end) = my_rows();
+            x_built = lists_.position_at_build_data();
+            if (me == 0) {
+              phase_seconds_.rebuild += seconds_since(t0);
+              t0 = clock::now();
+            }
+          }
         }
         contact_forces(normal, dt, begin, end);
         barrier_.wait(threads);
+        const bool next = s + 1 < steps;
         if (me == 0) {
           // The step's totals while the team sums: they read the slots only.
           phase_seconds_.forces += seconds_since(t0);
@@ -320,9 +346,19 @@ long Engine::team_steps(long steps, bool drifted) {
           if (!slip_rows_.empty()) std::fill(slip_rows_.begin(), slip_rows_.end(), 0.0);  // the next step's rows
           time_ += dt;
           ++steps_;
+          if (next) move_walls();
           t0 = clock::now();
         }
-        sum_forces(half, begin, end);  // with the closing kick
+        if (next) {
+          // The closing kick of this step and the opening kick and drift of
+          // the next in one pass over the block (the same operations per
+          // particle in the same order as two passes: the same bits).
+          double largest_d2 = 0;
+          sum_forces(half, begin, end, [&](std::size_t i) { kick_drift(i, largest_d2, x_built); });
+          largest_step_[8 * static_cast<std::size_t>(me)] = largest_d2;
+        } else {
+          sum_forces(half, begin, end, [](std::size_t) {});
+        }
         if (me == 0) {
           phase_seconds_.reduction += seconds_since(t0);
           t0 = clock::now();
@@ -330,7 +366,7 @@ long Engine::team_steps(long steps, bool drifted) {
       }
     }
   });
-  return completed;
+  return steps;
 }
 
 void Engine::compute_forces(double interval) { evaluate(interval, 0.0); }
@@ -357,7 +393,7 @@ void Engine::evaluate(double interval, double kick) {
         phase_seconds_.forces += seconds_since(t0);
         t0 = clock::now();
       }
-      sum_forces(kick, begin, end);
+      sum_forces(kick, begin, end, [](std::size_t) {});
     }
   });
   phase_seconds_.reduction += seconds_since(t0);
@@ -540,8 +576,10 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
 // Called inside a parallel region, after the barrier that follows
 // contact_forces, for the thread's block: each particle adds to its own row's
 // sum (left in P.force/P.torque) the contacts where it is body 2 and its
-// walls, in list order (deterministic, no atomics).
-void Engine::sum_forces(double kick, std::size_t begin, std::size_t end) {
+// walls, in list order (deterministic, no atomics), then (kick > 0) takes its
+// closing half kick, then `then(i)` (the next step's kick and drift).
+template <class Then>
+void Engine::sum_forces(double kick, std::size_t begin, std::size_t end, const Then& then) {
   Particles& P = particles_;
   Vec3* const force = P.force.data();
   Vec3* const torque = P.torque.data();
@@ -553,15 +591,19 @@ void Engine::sum_forces(double kick, std::size_t begin, std::size_t end) {
   const ContactLists::Index* const second = lists_.second_data();
   const ContactLists::Index* const wall_offsets = &lists_.wall_begin_ref();
   const PairForce* const slots = pair_forces_.data();
+  const std::uint8_t* const touching = pair_touching_.data();
   const WallForce* const wall_slots = wall_forces_.data();
   for (std::size_t i = begin; i < end; ++i) {
     Vec3 F = force[i];
     Vec3 T = torque[i];
     const ContactLists::Index second_end = second_offsets[i + 1];
     for (ContactLists::Index s = second_offsets[i]; s < second_end; ++s) {
-      const PairForce& c = slots[second[s]];  // zero unless touching
-      F -= c.force;
-      T -= c.second_torque;
+      const ContactLists::Index k = second[s];
+      // An open contact's slot is zero and subtracting +0 changes no bit:
+      // skip it on its touching byte rather than read its 48 B.
+      if (!touching[k]) continue;
+      F -= slots[k].force;
+      T -= slots[k].second_torque;
     }
     const ContactLists::Index wall_end = wall_offsets[i + 1];
     for (ContactLists::Index q = wall_offsets[i]; q < wall_end; ++q) {
@@ -574,6 +616,7 @@ void Engine::sum_forces(double kick, std::size_t begin, std::size_t end) {
       v[i] += (kick * inv_m[i]) * F;
       w[i] += (kick * inv_I[i]) * T;
     }
+    then(i);
   }
 }
 

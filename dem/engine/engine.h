@@ -92,10 +92,10 @@ struct WallForce {
 // the barriers included (an imbalance between threads shows in the phase
 // where it happens). Diagnostics only: not checkpointed.
 struct PhaseSeconds {
-  double drift = 0;      // kick, drift, the displacement check, the walls' motion
+  double drift = 0;      // a team's first kick and drift, the displacement check, the walls' motion
   double rebuild = 0;    // the neighbour lists (cell list, history merge, transpose)
   double forces = 0;     // every contact's force into its slot (pairs, then walls)
-  double reduction = 0;  // each particle's sum of its slots and the closing kick
+  double reduction = 0;  // each particle's sum of its slots, the closing kick, the next step's kick and drift
   double walls = 0;      // the walls' total forces (one thread, fixed order)
 };
 
@@ -225,20 +225,25 @@ class Engine {
   // Up to `steps` steps in one parallel region, two barriers a step (after
   // the drift: the forces need every position and the rebuild decision every
   // displacement; after the forces: the sums need every slot). A thread's
-  // next drift needs only its own block's sums, and the master's wall totals,
-  // counters and wall motion need the slots only: no barrier between the sums
-  // and the next step. With `drifted`, the first step's kick and drift are
-  // done (the lists were rebuilt after them) and its forces come first.
-  // Returns the steps completed; fewer than `steps` when the drift of the
-  // next one left the lists outdated (that step then awaits a rebuild and
-  // its forces: team_steps(.., true)).
+  // next drift needs only its own block's sums, so it is fused into them
+  // (one pass per particle: sum, closing kick, next opening kick, drift), and
+  // the master's wall totals, counters and wall motion need the slots only:
+  // no barrier between the sums and the next step. When a drift leaves the
+  // lists outdated the team rebuilds them itself (rebuild_on_team) and goes
+  // on. With `drifted`, the first step's kick and drift are done (the lists
+  // were rebuilt after them) and its forces come first. Returns the steps
+  // completed: all of them.
   long team_steps(long steps, bool drifted);
   template <class Normal>
   void contact_forces(const Normal& normal, double interval, std::size_t begin, std::size_t end);
-  void sum_forces(double kick, std::size_t begin, std::size_t end);
+  template <class Then>
+  void sum_forces(double kick, std::size_t begin, std::size_t end, const Then& then);
   void finish_evaluation();
   int team_size() const;
   void cut_rows(int threads);
+  // rebuild_lists, called by every thread of the current team (the build's
+  // phases wait at barrier_); leaves new blocks (my_rows()) for the team.
+  void rebuild_on_team();
   // The calling thread's block [first, second) inside a team.
   std::pair<std::size_t, std::size_t> my_rows() const;
   bool lists_outdated(double largest_particle_displacement) const;
