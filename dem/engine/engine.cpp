@@ -591,19 +591,18 @@ void Engine::sum_forces(double kick, std::size_t begin, std::size_t end, const T
   const ContactLists::Index* const second = lists_.second_data();
   const ContactLists::Index* const wall_offsets = &lists_.wall_begin_ref();
   const PairForce* const slots = pair_forces_.data();
-  const std::uint8_t* const touching = pair_touching_.data();
   const WallForce* const wall_slots = wall_forces_.data();
   for (std::size_t i = begin; i < end; ++i) {
     Vec3 F = force[i];
     Vec3 T = torque[i];
     const ContactLists::Index second_end = second_offsets[i + 1];
     for (ContactLists::Index s = second_offsets[i]; s < second_end; ++s) {
-      const ContactLists::Index k = second[s];
-      // An open contact's slot is zero and subtracting +0 changes no bit:
-      // skip it on its touching byte rather than read its 48 B.
-      if (!touching[k]) continue;
-      F -= slots[k].force;
-      T -= slots[k].second_torque;
+      // Zero unless touching: read whatever it holds rather than branch on
+      // pair_touching_ (skipping the open ones on that byte: 4-6 % more CPU
+      // time on the benchmark, a mispredicted branch per open entry).
+      const PairForce& c = slots[second[s]];
+      F -= c.force;
+      T -= c.second_torque;
     }
     const ContactLists::Index wall_end = wall_offsets[i + 1];
     for (ContactLists::Index q = wall_offsets[i]; q < wall_end; ++q) {

@@ -126,6 +126,21 @@ TEST(EngineSystem, BitwiseTheSameForThreeThreadsAndATeamThatChanges) {
   EXPECT_TRUE(a.position == b.position && a.velocity == b.velocity && a.angular_velocity == b.angular_velocity &&
               a.force == b.force && a.torque == b.torque);
   EXPECT_EQ(one.walls()[0].force, changing.walls()[0].force);
+  // The lists rebuilt inside the step loops (on teams of one, three and two
+  // threads, engine.cpp rebuild_on_team) are the same rows, entry for entry.
+  EXPECT_GT(one.rebuilds(), 2);  // not only setup's
+  EXPECT_EQ(one.rebuilds(), changing.rebuilds());
+  const ContactLists &la = one.lists(), &lb = changing.lists();
+  ASSERT_EQ(la.pair_entries(), lb.pair_entries());
+  ASSERT_EQ(la.wall_entries(), lb.wall_entries());
+  bool same_rows = true;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    same_rows = same_rows && la.pair_begin(i) == lb.pair_begin(i) && la.second_begin(i) == lb.second_begin(i) &&
+                la.wall_begin(i) == lb.wall_begin(i);
+  for (ContactLists::Index k = 0; k < la.pair_entries(); ++k)
+    same_rows = same_rows && la.partner(k) == lb.partner(k) && la.second_entry(k) == lb.second_entry(k);
+  for (ContactLists::Index q = 0; q < la.wall_entries(); ++q) same_rows = same_rows && la.wall_of(q) == lb.wall_of(q);
+  EXPECT_TRUE(same_rows);
   EXPECT_GT(one.touching_pairs(), 0);
   EXPECT_GT(one.walls()[0].force.norm(), 0);  // the granules rest on the floor
   // The phase timers ran (the engine's own profile, bench-compact's summary).
