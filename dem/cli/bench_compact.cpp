@@ -16,6 +16,7 @@
 #include "common/json.h"
 #include "dem/engine/engine.h"
 #include "dem/law/law_case.h"
+#include "dem/stages/stage_common.h"
 
 namespace greenbody::dem {
 
@@ -46,6 +47,7 @@ config::Schema bench_compact_schema() {
       .real("rayleigh_fraction_limit", 0.3, "", "refuse dt above this fraction of the Rayleigh time",
             Range::above(0))
       .integer("threads", 0, "OpenMP threads; 0 = OMP_NUM_THREADS or all cores", Range::at_least(0))
+      .boolean("adaptive_team", true, stages::adaptive_team_doc)
       .integer("report_every", 0, "print a progress line every this many steps; 0 = 20 lines per run",
                Range::at_least(0));
   return s;
@@ -119,6 +121,7 @@ int run_bench_compact(const config::Case& c, const io::OutputDir& out, const std
   s.particle_bonding = true;
   s.sort_particles = true;  // outputs here are totals, the numbering does not matter
   s.rayleigh_fraction_limit = c.real("run.rayleigh_fraction_limit");
+  s.adaptive_team = c.boolean("run.adaptive_team");
   Engine engine(law, std::move(particles), std::move(walls), s);
   try {
     engine.setup();
@@ -218,12 +221,19 @@ int run_bench_compact(const config::Case& c, const io::OutputDir& out, const std
       .add("rayleigh_time_s", engine.time_step_limits().rayleigh_time)
       .add("stable_step_s", engine.time_step_limits().oscillator_limit)
       .add("case_sha256", c.sha256());
+  stages::add_team_summary(summary, engine);
   out.write("summary.json", summary.str());
   std::printf("Loop time of %.6g s for %ld steps with %zu particles: %.4e particle-steps/s "
               "(dense phase %.4e), %ld rebuilds, %.0f B/particle\n",
               loop_seconds, steps, n, rate, dense_rate, engine.rebuilds(), bytes_per_particle);
   std::printf("phases [s]: drift %.3f, rebuild %.3f, forces %.3f, reduction %.3f, walls %.3f\n", phase.drift,
               phase.rebuild, phase.forces, phase.reduction, phase.walls);
+  const std::vector<long>& on_team = engine.steps_on_team();
+  for (std::size_t t = 1; t < on_team.size(); ++t)
+    if (on_team[t] > 0) std::printf("team: %ld steps on %zu thread(s)\n", on_team[t], t);
+  if (s.adaptive_team)
+    std::printf("team: adaptive, %ld probes, %ld switches\n", engine.team_policy().probes(),
+                engine.team_policy().switches());
   std::printf("RESULT code=greenbody N=%zu steps=%ld phi_end=%.6f ftop_N=%.6g Z=%.6g loop_s=%.6g pst_per_s=%.6g "
               "dense_pst_per_s=%.6g bytes_per_particle=%.0f\n",
               n, steps, phi_end, F_end, Z_end, loop_seconds, rate, dense_rate, bytes_per_particle);

@@ -88,7 +88,11 @@ inline void cap_force(ContactResponse& r, double cap) {
 }  // namespace
 
 Engine::Engine(ContactLaw law, Particles particles, std::vector<Wall> walls, EngineSettings settings)
-    : law_(std::move(law)), particles_(std::move(particles)), walls_(std::move(walls)), settings_(settings) {
+    : law_(std::move(law)),
+      particles_(std::move(particles)),
+      walls_(std::move(walls)),
+      settings_(settings),
+      team_policy_(settings.team_policy) {
   lists_.set_branch_cache(
       law_.visit([](const auto& normal) { return keeps_branch_cache<std::decay_t<decltype(normal)>>(); }));
   if (!(settings_.skin > 0)) throw std::invalid_argument("engine: the Verlet skin must be positive");
@@ -179,7 +183,11 @@ void Engine::rebuild_lists() {
   ++rebuilds_;
 }
 
-int Engine::team_size() const { return parallel() ? omp_get_max_threads() : 1; }
+int Engine::team_size() const {
+  if (!parallel()) return 1;
+  const int requested = omp_get_max_threads();
+  return settings_.adaptive_team ? team_policy_.team(requested) : requested;
+}
 
 // Blocks of consecutive particles with about equal work: a particle costs its
 // pair row (forces), its transposed row (sums) and its walls, plus a fixed
@@ -231,18 +239,30 @@ void Engine::step() { run(1); }
 void Engine::run(long steps) {
   if (!ready_) setup();
   using clock = std::chrono::steady_clock;
+  const auto seconds_since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
   bool drifted = false;  // the next step's drift is done, its lists rebuilt: forces next
   while (steps > 0) {
+    // A segment: the steps up to the next rebuild (or the end), and that
+    // rebuild, on one team size (the adaptive policy's unit of measurement).
+    const auto segment_start = clock::now();
+    const int team = team_size();
     const long done = team_steps(steps, drifted);
     steps -= done;
-    if (steps == 0) break;
-    // The drift of the next step left the lists outdated: rebuild them
-    // outside the team (the build runs its own parallel loops), then go on
-    // with that step's forces.
-    const auto t0 = clock::now();
-    rebuild_lists();
-    phase_seconds_.rebuild += std::chrono::duration<double>(clock::now() - t0).count();
-    drifted = true;
+    if (steps_on_team_.size() <= static_cast<std::size_t>(team)) steps_on_team_.resize(team + 1, 0);
+    steps_on_team_[team] += done;
+    if (steps > 0) {
+      // The drift of the next step left the lists outdated: rebuild them
+      // outside the team (the build runs its own parallel loops), then go on
+      // with that step's forces.
+      const auto t0 = clock::now();
+      rebuild_lists();
+      phase_seconds_.rebuild += seconds_since(t0);
+      drifted = true;
+    }
+    if (settings_.adaptive_team && parallel())
+      team_policy_.record(omp_get_max_threads(), team,
+                          static_cast<double>(done) * static_cast<double>(particles_.size()),
+                          seconds_since(segment_start));
   }
 }
 

@@ -47,6 +47,7 @@
 #include "dem/engine/particles.h"
 #include "dem/engine/periodic_box.h"
 #include "dem/engine/team_barrier.h"
+#include "dem/engine/team_policy.h"
 #include "dem/engine/time_step.h"
 #include "dem/engine/walls.h"
 #include "dem/law/contact_law.h"
@@ -72,6 +73,12 @@ struct EngineSettings {
   // Accumulate the frictional (sliding) work, slip_energy() (energy balance
   // tests and diagnostics; off: the force loop does not look at it).
   bool track_slip_energy = false;
+  // With more than one thread requested (omp_get_max_threads()): run on one
+  // thread whenever that has been measured faster (a core shared with another
+  // process), probing the other size now and then (team_policy.h). The same
+  // bits either way; off: always the requested team (tests, timings).
+  bool adaptive_team = false;
+  TeamPolicySettings team_policy;
 };
 
 // What the force loop leaves for each pair contact: the force on body 1 and
@@ -139,6 +146,11 @@ class Engine {
   long steps_done() const { return steps_; }
   long rebuilds() const { return rebuilds_; }
   const PhaseSeconds& phase_seconds() const { return phase_seconds_; }
+  // Steps run so far on each team size: [t] = steps on t threads (sizes never
+  // used hold 0). With adaptive_team, the policy's probes and switches.
+  // Diagnostics only: not checkpointed.
+  const std::vector<long>& steps_on_team() const { return steps_on_team_; }
+  const TeamPolicy& team_policy() const { return team_policy_; }
 
   // The contact force on i from j (i < j or i > j), zero if they do not touch
   // or are not list candidates; the same for a wall contact.
@@ -260,6 +272,8 @@ class Engine {
   std::vector<double> largest_step_;  // per thread, 8 apart (own cache line): squared drift from the build
   TeamBarrier barrier_;  // the team's waits inside step()/run()/evaluate()
   PhaseSeconds phase_seconds_;
+  TeamPolicy team_policy_;
+  std::vector<long> steps_on_team_;
   static constexpr double kNoCap = std::numeric_limits<double>::infinity();
   std::vector<double> force_cap_;  // per granule; empty until one fractures
   mutable ContactHistory history_copy_;  // what pair_history/wall_history point to

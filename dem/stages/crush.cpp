@@ -83,6 +83,7 @@ config::Schema crush_schema() {
             "run.mass_scaling, already in its masses); the automatic time step grows with its square root",
             Range::at_least(0))
       .integer("threads", 1, "OpenMP threads (results are the same for any count)", Range::at_least(1))
+      .boolean("adaptive_team", true, stages::adaptive_team_doc)
       .integer("record_every", 100, "a row of the crush curve every this many steps", Range::at_least(1))
       .integer("report_every", 0, "a progress line every this many steps; 0 = every 5000", Range::at_least(0))
       .integer("checkpoint_every", 0, "write state/last.ckpt every this many steps (0: only at the end)",
@@ -407,8 +408,9 @@ CrushResult CrushRun::run(const std::string& command) {
           "compressive load on the platens > 0, force_N the smaller of the two (carried through the specimen); broken_bonds: "
           "of the bonds intact at the start of the crush, those not intact now; intact_bonds: all intact bonds (pressing "
           "past h_max makes new ones)");
-  engine_ = std::make_unique<Engine>(make_contact_law(compact_case()), Particles{}, std::vector<Wall>{},
-                                     die_engine_settings(compact_case(), 1e-30, Vec3::Zero()));
+  EngineSettings settings = die_engine_settings(compact_case(), 1e-30, Vec3::Zero());
+  settings.adaptive_team = c_.boolean("run.adaptive_team");  // the crush's own threads
+  engine_ = std::make_unique<Engine>(make_contact_law(compact_case()), Particles{}, std::vector<Wall>{}, settings);
   if (control_.resume) restore();
   else set_up();
   if (!control_.resume || !std::filesystem::exists(out_.path_of(io::effective_case_file)))
@@ -524,6 +526,7 @@ CrushResult CrushRun::run(const std::string& command) {
       .add("law_file", law_stamp_.path)  // checked against the compact's (state/eject.ckpt)
       .add("law_file_sha256", law_stamp_.sha256)
       .add("wall_time_s", r_.wall_time);
+  stages::add_team_summary(summary, e);
   out_.write("summary.json", summary.str());
   return r_;
 }

@@ -127,6 +127,7 @@ config::Schema die_compaction_schema() {
       .real("gravity_m_per_s2", 9.81, "m/s^2", "gravity along -z", Range::at_least(0))
       .integer("threads", 1, "OpenMP threads (1: bitwise reproducible; results are the same for any count)",
                Range::at_least(1))
+      .boolean("adaptive_team", true, stages::adaptive_team_doc)
       .integer("record_every", 100, "a row of compaction.csv every this many steps", Range::at_least(1))
       .integer("report_every", 0, "a progress line every this many steps; 0 = every 5000", Range::at_least(0))
       .integer("checkpoint_every", 0, "also write state/last.ckpt every this many steps (0: only at the end of "
@@ -145,6 +146,7 @@ EngineSettings die_engine_settings(const config::Case& c, double time_step, cons
   s.stiffness_approach_over_radius = c.real("run.stiffness_approach_over_radius");
   s.rayleigh_fraction_limit = std::max(0.3, c.real("run.rayleigh_fraction"));
   s.time_step = time_step;
+  s.adaptive_team = c.boolean("run.adaptive_team");
   return s;
 }
 
@@ -887,6 +889,7 @@ DieCompactionResult DieRun::run(const std::string& command) {
     summary.add("compact_stopped_by", r_.compact_stopped_by_pressure ? "target_pressure" : "target_relative_density")
         .add("compact_target_pressure_Pa", c_.real("compact.target_pressure_Pa"))
         .add("compact_punch_pressure_at_stop_Pa", r_.compact_stop_pressure);
+  stages::add_team_summary(summary, *engine_);
   summary.add("case_sha256", c_.sha256()).add("wall_time_s", r_.wall_time);
   // The law the compact was made with (a crush --from checks it again).
   summary.add("law_file", law_stamp_.path).add("law_file_sha256", law_stamp_.sha256);

@@ -14,6 +14,22 @@
 
 namespace greenbody::dem::stages {
 
+const char* const adaptive_team_doc =
+    "with threads > 1: run on one thread while that is measured faster (a core busy with another process), "
+    "probing the other size now and then (Engine, team_policy.h); the results are the same bits either way; "
+    "false: always `threads`";
+
+void add_team_summary(io::JsonObject& summary, const Engine& e) {
+  io::JsonObject steps;
+  const std::vector<long>& on_team = e.steps_on_team();
+  for (std::size_t t = 1; t < on_team.size(); ++t)
+    if (on_team[t] > 0) steps.add(std::to_string(t), on_team[t]);
+  summary.add("adaptive_team", e.settings().adaptive_team)
+      .add("steps_on_team", steps)
+      .add("team_probes", e.team_policy().probes())
+      .add("team_switches", e.team_policy().switches());
+}
+
 void apply_local_damping(Particles& P, double alpha, double dt) {
   if (!(alpha > 0)) return;
   const auto damp = [&](double& v, double f, double inverse_inertia) {

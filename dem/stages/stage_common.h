@@ -23,6 +23,7 @@
 #include "common/atomic_file.h"
 #include "common/case_file.h"
 #include "common/errors.h"
+#include "common/json.h"
 #include "dem/engine/binary_io.h"
 #include "dem/engine/engine.h"
 
@@ -163,6 +164,12 @@ class PublishedOutputs {
 // argument of the command line, the case file, or the automatic rule (the
 // keys that set it) when run.time_step_s is 0.
 io::InputError time_step_error(const config::Case& c, const std::string& command_line, const std::string& message);
+
+// The doc of run.adaptive_team (compact, crush, bench-compact).
+extern const char* const adaptive_team_doc;
+// summary.json: whether the team adapted, the steps run on each team size
+// ("steps_on_team": {"1": .., "2": ..}), and the policy's probes and switches.
+void add_team_summary(io::JsonObject& summary, const Engine& e);
 
 // "ETA" from the steps done and expected in a stage.
 double eta_seconds(double elapsed, long step, long expected);

@@ -49,6 +49,20 @@ inline std::vector<Wall> floor_and_ceiling(double H, double mu) {
   return {Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), mu), Wall::plane("ceiling", Vec3(0, 0, H), -Vec3::UnitZ(), mu)};
 }
 
+// 80 granules falling onto a floor in a box periodic in x and y: contacts
+// form, bond and slide within a few thousand steps.
+inline constexpr double kGasWidth = 20 * R, kGasHeight = 30 * R;
+inline EngineSettings falling_gas_settings() {
+  EngineSettings s = periodic_xy_settings(kGasWidth, 5e-8);
+  s.gravity = Vec3(0, 0, -9.81e4);
+  s.particle_friction = 0.58;
+  return s;
+}
+inline Engine falling_gas(const ContactLaw& law, const EngineSettings& s) {
+  std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.3)};
+  return Engine(law, random_gas(80, kGasWidth, kGasHeight, 1.0, 5), std::move(walls), s);
+}
+
 // An energy that must stay constant, sampled over a run of `blocks` blocks of
 // `steps_per_block` steps: the largest |E / E0 - 1| after a block, and the
 // touching pairs summed over the samples (a run without contacts proves nothing).

@@ -41,20 +41,6 @@ TEST(EngineSystem, UndampedPackingConservesEnergy) {
 // the 48-byte step state alone, contact_lists.h), and either storage goes
 // through a checkpoint: a run saved at step 1500 and resumed in a new engine
 // ends bitwise where the uninterrupted run does.
-// 80 granules falling onto a floor in a box periodic in x and y: contacts
-// form, bond and slide within a few thousand steps.
-constexpr double kGasWidth = 20 * R, kGasHeight = 30 * R;
-EngineSettings falling_gas_settings() {
-  EngineSettings s = periodic_xy_settings(kGasWidth, 5e-8);
-  s.gravity = Vec3(0, 0, -9.81e4);
-  s.particle_friction = 0.58;
-  return s;
-}
-Engine falling_gas(const ContactLaw& law, const EngineSettings& s) {
-  std::vector<Wall> walls{Wall::plane("floor", Vec3::Zero(), Vec3::UnitZ(), 0.3)};
-  return Engine(law, random_gas(80, kGasWidth, kGasHeight, 1.0, 5), std::move(walls), s);
-}
-
 TEST(EngineSystem, SplitHistoriesResumeBitwiseFromACheckpoint) {
   for (const bool hertz : {true, false}) {
     const auto make = [&] { return falling_gas(hertz ? hertz_law(0.5) : elastic_plastic_law(), falling_gas_settings()); };
