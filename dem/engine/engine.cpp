@@ -184,7 +184,7 @@ void Engine::rebuild_lists() {
 }
 
 int Engine::team_size() const {
-  if (!parallel()) return 1;
+  if (!team_pays()) return 1;
   const int requested = omp_get_max_threads();
   return settings_.adaptive_team ? team_policy_.team(requested) : requested;
 }
@@ -259,7 +259,7 @@ void Engine::run(long steps) {
       phase_seconds_.rebuild += seconds_since(t0);
       drifted = true;
     }
-    if (settings_.adaptive_team && parallel())
+    if (settings_.adaptive_team && team_pays())
       team_policy_.record(omp_get_max_threads(), team,
                           static_cast<double>(done) * static_cast<double>(particles_.size()),
                           seconds_since(segment_start));

@@ -255,7 +255,11 @@ class Engine {
   std::pair<std::size_t, std::size_t> my_rows() const;
   bool lists_outdated(double largest_particle_displacement) const;
   void sort_particles();
-  bool parallel() const { return particles_.size() >= settings_.parallel_threshold; }
+  // Enough particles for a team to pay (settings_.parallel_threshold).
+  bool team_pays() const { return particles_.size() >= settings_.parallel_threshold; }
+  // The lists' build runs its parallel loops too: only when the steps run on
+  // a team (an adaptive team of one must not fork the build either).
+  bool parallel() const { return team_size() > 1; }
 
   ContactLaw law_;
   Particles particles_;

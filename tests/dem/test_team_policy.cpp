@@ -20,6 +20,12 @@ struct Machine {
   std::array<double, 3> seconds_per_work{0, 1.1e-7, 0.65e-7};  // idle cores: 2 threads 1.69x one
   double work = 1e5;                                           // 11 ms at one thread
 };
+// One core busy with another process: 2 threads 3.6x slower than one.
+Machine shared_core() {
+  Machine m;
+  m.seconds_per_work = {0, 1.1e-7, 4e-7};
+  return m;
+}
 
 // Runs segments on the policy's teams for `seconds` of simulated wall time;
 // returns the team of each segment.
@@ -71,8 +77,7 @@ TEST(TeamPolicy, KeepsTheRequestedTeamWhenItIsFaster) {
 // probe switches to one thread; the probes of 2 threads every 0.5 s .. 4 s
 // then confirm it.
 TEST(TeamPolicy, RunsOnOneThreadWhenACoreIsShared) {
-  Machine shared;
-  shared.seconds_per_work = {0, 1.1e-7, 4e-7};
+  const Machine shared = shared_core();
   TeamPolicy policy;
   const std::vector<int> teams = run_for(policy, 2, shared, 10.0);
   EXPECT_EQ(policy.switches(), 1);
@@ -89,8 +94,7 @@ TEST(TeamPolicy, RunsOnOneThreadWhenACoreIsShared) {
 // The load ends: the next probe of the requested team finds it faster and
 // switches back.
 TEST(TeamPolicy, ReturnsToTheRequestedTeamWhenTheLoadEnds) {
-  Machine shared;
-  shared.seconds_per_work = {0, 1.1e-7, 4e-7};
+  const Machine shared = shared_core();
   TeamPolicy policy;
   run_for(policy, 2, shared, 1.0);
   ASSERT_EQ(policy.team(2), 1);
@@ -135,8 +139,7 @@ TEST(TeamPolicy, ComparesWithTheLatestSegments) {
 
 // A new request (omp_set_num_threads between runs) starts afresh.
 TEST(TeamPolicy, ANewRequestStartsAfresh) {
-  Machine shared;
-  shared.seconds_per_work = {0, 1.1e-7, 4e-7};
+  const Machine shared = shared_core();
   TeamPolicy policy;
   run_for(policy, 2, shared, 0.5);
   ASSERT_EQ(policy.team(2), 1);
