@@ -111,6 +111,13 @@ def phases(name):
     share = {key: statistics.median(load(name, k)["phase_s"][key] / load(name, k)["loop_s"] for k in range(1, repeat + 1))
              for key in keys}
     return ", ".join("%s %.1f %%" % (key, 100 * share[key]) for key in keys)
+def teams(name):
+    # Engine::steps_on_team (run.adaptive_team): steps on each team size, summed over the rounds
+    total = {}
+    for k in range(1, repeat + 1):
+        for size, steps in load(name, k).get("steps_on_team", {}).items():
+            total[size] = total.get(size, 0) + steps
+    return ", ".join("%s on %s thread(s)" % (steps, size) for size, steps in sorted(total.items())) or "not recorded"
 def ratio(a, b, key, invert=False):
     r = [load(a, k)[key] / load(b, k)[key] for k in range(1, repeat + 1)]
     r = [1 / x for x in r] if invert else r
@@ -141,6 +148,7 @@ if "threads" in parts:
     show("two 1-thread copies at once / one alone (wall)", statistics.median(both), min(both), max(both),
          "2 = two real cores; the 2-thread ceiling")
     show("  CPU seconds per copy / one alone", *ratio("copyA", "threads1", "cpu_s"), "1 = two real cores")
+    print("  steps per team size, 2 threads: %s; passive: %s" % (teams("threads2"), teams("threads2passive")))
     print("  " + loads(["threads1", "threads2", "threads2passive", "copyA"]))
     if "phase_s" in one:
         print("  phases of the loop, 1 thread:  " + phases("threads1"))
@@ -151,6 +159,7 @@ if "shared" in parts:
          "not << 1 (no collapse)")
     show("  process wall seconds, 1 thread / 2 threads", *ratio("shared1", "shared2", "wall_s"), "")
     show("  CPU seconds, 2 threads / 1 thread", *ratio("shared2", "shared1", "cpu_s"), "")
+    print("  steps per team size, 2 threads: " + teams("shared2"))
     print("  " + loads(["shared1", "shared2"]))
 if "law" in parts:
     show("tabulated / hertz_mindlin, time per p-step (wall)", *ratio("tabulated", "hertz", "particle_steps_per_s", True),

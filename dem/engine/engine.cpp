@@ -244,13 +244,22 @@ void Engine::run(long steps) {
   while (steps > 0) {
     // A segment: the steps up to the next rebuild (or the end), and that
     // rebuild, on one team size (the adaptive policy's unit of measurement).
+    // While the policy measures a size, short segments (team_policy.h).
     const auto segment_start = clock::now();
     const int team = team_size();
-    const long done = team_steps(steps, drifted);
+    const bool adaptive = settings_.adaptive_team && team_pays();
+    long piece = steps;
+    if (adaptive) {
+      const double work = team_policy_.piece_work(omp_get_max_threads());
+      const double n = static_cast<double>(std::max<std::size_t>(1, particles_.size()));
+      if (work < static_cast<double>(steps) * n) piece = std::max(1L, static_cast<long>(work / n));
+    }
+    const long done = team_steps(piece, drifted);
     steps -= done;
     if (steps_on_team_.size() <= static_cast<std::size_t>(team)) steps_on_team_.resize(team + 1, 0);
     steps_on_team_[team] += done;
-    if (steps > 0) {
+    drifted = false;
+    if (done < piece) {
       // The drift of the next step left the lists outdated: rebuild them
       // outside the team (the build runs its own parallel loops), then go on
       // with that step's forces.
@@ -259,7 +268,7 @@ void Engine::run(long steps) {
       phase_seconds_.rebuild += seconds_since(t0);
       drifted = true;
     }
-    if (settings_.adaptive_team && team_pays())
+    if (adaptive)
       team_policy_.record(omp_get_max_threads(), team,
                           static_cast<double>(done) * static_cast<double>(particles_.size()),
                           seconds_since(segment_start));

@@ -1,6 +1,7 @@
 #include "dem/engine/team_policy.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace greenbody::dem {
 
@@ -19,10 +20,24 @@ void TeamPolicy::start(int requested) {
   probe_after_s_ = 0;  // the first confirming probe sets probe_after_s
 }
 
-double TeamPolicy::reference_seconds() const {
-  double seconds = 0;
-  for (const Measurement& m : reference_) seconds += m.seconds;
-  return seconds;
+TeamPolicy::Measurement TeamPolicy::reference_total() const {
+  Measurement total;
+  for (const Measurement& m : reference_) {
+    total.work += m.work;
+    total.seconds += m.seconds;
+  }
+  return total;
+}
+
+double TeamPolicy::piece_work(int requested) const {
+  if (requested <= 1) return std::numeric_limits<double>::infinity();
+  const bool fresh = requested != requested_;
+  const Measurement ref = fresh ? Measurement{} : reference_total();
+  if (!fresh && !probing_ && ref.seconds >= settings_.measure_s) return std::numeric_limits<double>::infinity();
+  // The rate of the size being measured: the probe's so far, else the reference's.
+  const Measurement& seen = probing_ && !fresh ? probe_ : ref;
+  if (!(seen.seconds > 0) || !(seen.work > 0)) return 0;
+  return 0.25 * settings_.measure_s * seen.work / seen.seconds;
 }
 
 void TeamPolicy::record(int requested, int team, double particle_steps, double seconds) {
@@ -38,7 +53,7 @@ void TeamPolicy::record(int requested, int team, double particle_steps, double s
   // dropped while the rest still spans measure_s (the cost per step changes
   // along a run: compare with what came just before the probe).
   reference_.push_back({particle_steps, seconds});
-  double spanned = reference_seconds();
+  double spanned = reference_total().seconds;
   while (reference_.size() > 1 && spanned - reference_.front().seconds >= settings_.measure_s) {
     spanned -= reference_.front().seconds;
     reference_.pop_front();
@@ -53,11 +68,7 @@ void TeamPolicy::record(int requested, int team, double particle_steps, double s
 
 void TeamPolicy::decide() {
   probing_ = false;
-  Measurement ref;
-  for (const Measurement& m : reference_) {
-    ref.work += m.work;
-    ref.seconds += m.seconds;
-  }
+  const Measurement ref = reference_total();
   // Seconds per particle-step of each size; no work measured counts as no evidence.
   const bool faster = probe_.work > 0 && ref.work > 0 &&
                       probe_.seconds / probe_.work < (1 - settings_.switch_margin) * (ref.seconds / ref.work);

@@ -21,6 +21,12 @@
 // for its probes); a switch starts again from `probe_after_s` (the load that
 // made it may end). The first probe comes after the first reference.
 //
+// While a size is being measured (at the start, and during a probe) the
+// engine runs short segments of piece_work() particle-steps (about a quarter
+// of measure_s at the rate seen so far; one step before any rate): a probe of
+// a team that has become very slow (one step took 15 ms with a core shared
+// and libgomp spinning) costs about measure_s, not a whole list interval.
+//
 // The policy reads no clock: its time is the sum of the seconds it is given
 // (so its decisions can be tested with made-up timings).
 #include <deque>
@@ -44,6 +50,9 @@ class TeamPolicy {
   // The segment just run on `team` threads (what team(requested) returned):
   // `particle_steps` in `seconds` of wall time. A new `requested` starts afresh.
   void record(int requested, int team, double particle_steps, double seconds);
+  // While measuring (the start, a probe): the particle-steps of the next
+  // segment (0: one step, no rate known yet); otherwise infinity.
+  double piece_work(int requested) const;
 
   long probes() const { return probes_; }      // probes of the other size started
   long switches() const { return switches_; }  // times the chosen size changed
@@ -57,7 +66,7 @@ class TeamPolicy {
   int other() const { return chosen_ == 1 ? requested_ : 1; }
   void start(int requested);
   void decide();
-  double reference_seconds() const;
+  Measurement reference_total() const;
 
   TeamPolicySettings settings_;
   int requested_ = 0;  // 0: nothing recorded yet

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "dem/engine/team_policy.h"
@@ -135,6 +136,30 @@ TEST(TeamPolicy, ComparesWithTheLatestSegments) {
   EXPECT_EQ(policy.probes(), 2);
   EXPECT_EQ(policy.switches(), 1);
   EXPECT_EQ(policy.team(2), 1);
+}
+
+// While a size is measured the engine runs short segments: one step before
+// any rate is known, then about measure_s / 4 at the rate seen; none once the
+// reference spans measure_s; the probe starts again from one step.
+TEST(TeamPolicy, ShortSegmentsWhileMeasuring) {
+  TeamPolicy policy;
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(policy.piece_work(1), inf);  // one thread: nothing to measure
+  EXPECT_EQ(policy.piece_work(2), 0);    // no rate yet: one step
+  policy.record(2, 2, 5000, 0.004);      // one step of N = 5000 in 4 ms
+  EXPECT_DOUBLE_EQ(policy.piece_work(2), 0.25 * 0.02 * 5000 / 0.004);
+  policy.record(2, 2, 6250, 0.005);
+  policy.record(2, 2, 6250, 0.005);
+  policy.record(2, 2, 6250, 0.005);
+  policy.record(2, 2, 6250, 0.005);  // 24 ms: the reference is complete, a probe starts
+  ASSERT_EQ(policy.probes(), 1);
+  EXPECT_EQ(policy.team(2), 1);
+  EXPECT_EQ(policy.piece_work(2), 0);
+  policy.record(2, 1, 5000, 0.001);
+  EXPECT_DOUBLE_EQ(policy.piece_work(2), 0.25 * 0.02 * 5000 / 0.001);
+  policy.record(2, 1, 100000, 0.02);  // the probe is done: 1 thread 4.2x faster
+  EXPECT_EQ(policy.switches(), 1);
+  EXPECT_EQ(policy.piece_work(2), inf);  // the probe became the new reference
 }
 
 // A new request (omp_set_num_threads between runs) starts afresh.
