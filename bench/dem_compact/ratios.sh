@@ -112,12 +112,14 @@ def phases(name):
              for key in keys}
     return ", ".join("%s %.1f %%" % (key, 100 * share[key]) for key in keys)
 def teams(name):
-    # Engine::steps_on_team (run.adaptive_team): steps on each team size, summed over the rounds
+    # summary.json's team_steps_<t>_thread(s) (run.adaptive_team): steps on each team size, summed over the rounds
     total = {}
     for k in range(1, repeat + 1):
-        for size, steps in load(name, k).get("steps_on_team", {}).items():
-            total[size] = total.get(size, 0) + steps
-    return ", ".join("%s on %s thread(s)" % (steps, size) for size, steps in sorted(total.items())) or "not recorded"
+        for key, steps in load(name, k).items():
+            if key.startswith("team_steps_"):
+                size = int(key.split("_")[2])
+                total[size] = total.get(size, 0) + steps
+    return ", ".join("%d on %d thread(s)" % (total[t], t) for t in sorted(total)) or "not recorded"
 def ratio(a, b, key, invert=False):
     r = [load(a, k)[key] / load(b, k)[key] for k in range(1, repeat + 1)]
     r = [1 / x for x in r] if invert else r

@@ -20,14 +20,11 @@ const char* const adaptive_team_doc =
     "false: always `threads`";
 
 void add_team_summary(io::JsonObject& summary, const Engine& e) {
-  io::JsonObject steps;
+  summary.add("adaptive_team", e.settings().adaptive_team);
   const std::vector<long>& on_team = e.steps_on_team();
   for (std::size_t t = 1; t < on_team.size(); ++t)
-    if (on_team[t] > 0) steps.add(std::to_string(t), on_team[t]);
-  summary.add("adaptive_team", e.settings().adaptive_team)
-      .add("steps_on_team", steps)
-      .add("team_probes", e.team_policy().probes())
-      .add("team_switches", e.team_policy().switches());
+    if (on_team[t] > 0) summary.add("team_steps_" + std::to_string(t) + (t == 1 ? "_thread" : "_threads"), on_team[t]);
+  summary.add("team_probes", e.team_policy().probes()).add("team_switches", e.team_policy().switches());
 }
 
 void apply_local_damping(Particles& P, double alpha, double dt) {

@@ -167,8 +167,10 @@ io::InputError time_step_error(const config::Case& c, const std::string& command
 
 // The doc of run.adaptive_team (compact, crush, bench-compact).
 extern const char* const adaptive_team_doc;
-// summary.json: whether the team adapted, the steps run on each team size
-// ("steps_on_team": {"1": .., "2": ..}), and the policy's probes and switches.
+// summary.json: whether the team adapts, and, like wall_time_s, what this
+// process did (not checkpointed: a resumed run counts its own): the steps on
+// each team size ("team_steps_1_thread", "team_steps_2_threads", ..) and the
+// policy's "team_probes" and "team_switches".
 void add_team_summary(io::JsonObject& summary, const Engine& e);
 
 // "ETA" from the steps done and expected in a stage.

@@ -47,7 +47,9 @@ std::string summary_without_wall_time(const fs::path& file) {
   std::istringstream in(slurp(file));
   std::string line, kept;
   while (std::getline(in, line))
-    if (line.find("wall_time_s") == std::string::npos) kept += line + "\n";
+    // The wall time and the team sizes it chose are the process's, not the run's.
+    if (line.find("wall_time_s") == std::string::npos && line.find("\"team_") == std::string::npos)
+      kept += line + "\n";
   return kept;
 }
 
