@@ -116,7 +116,9 @@ class Engine {
   void setup();
   // One step, or `steps` steps on one OpenMP team (a fork and a join per
   // list rebuild, not per step: the team waits at the engine's own barriers,
-  // team_barrier.h). The same bits either way.
+  // team_barrier.h). The same bits either way. With settings().adaptive_team
+  // the team is the requested one or a single thread, whichever
+  // team_policy.h measures faster, chosen between segments.
   void step();
   void run(long steps);
 
