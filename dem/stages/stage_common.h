@@ -23,6 +23,7 @@
 #include "common/atomic_file.h"
 #include "common/case_file.h"
 #include "common/errors.h"
+#include "common/json.h"
 #include "dem/engine/binary_io.h"
 #include "dem/engine/engine.h"
 
@@ -163,6 +164,14 @@ class PublishedOutputs {
 // argument of the command line, the case file, or the automatic rule (the
 // keys that set it) when run.time_step_s is 0.
 io::InputError time_step_error(const config::Case& c, const std::string& command_line, const std::string& message);
+
+// The doc of run.adaptive_team (compact, crush, bench-compact).
+extern const char* const adaptive_team_doc;
+// summary.json: whether the team adapts, and, like wall_time_s, what this
+// process did (not checkpointed: a resumed run counts its own): the steps on
+// each team size ("team_steps_1_thread", "team_steps_2_threads", ..) and the
+// policy's "team_probes" and "team_switches".
+void add_team_summary(io::JsonObject& summary, const Engine& e);
 
 // "ETA" from the steps done and expected in a stage.
 double eta_seconds(double elapsed, long step, long expected);
