@@ -253,11 +253,10 @@ void Engine::run(long steps) {
   if (!ready_) setup();
   using clock = std::chrono::steady_clock;
   const auto seconds_since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
-  bool drifted = false;  // the next step's drift is done, its lists rebuilt: forces next
   while (steps > 0) {
-    // A segment: the steps up to the next rebuild (or the end), and that
-    // rebuild, on one team size (the adaptive policy's unit of measurement).
-    // While the policy measures a size, short segments (team_policy.h).
+    // A segment: steps on one team size, the adaptive policy's unit of
+    // measurement (team_policy.h: short while it measures a size, else up to
+    // its next probe).
     const auto segment_start = clock::now();
     const int team = team_size();
     const bool adaptive = settings_.adaptive_team && team_pays();
@@ -267,20 +266,11 @@ void Engine::run(long steps) {
       const double n = static_cast<double>(std::max<std::size_t>(1, particles_.size()));
       if (work < static_cast<double>(steps) * n) piece = std::max(1L, static_cast<long>(work / n));
     }
-    const long done = team_steps(piece, drifted);
+    team_steps(piece);
+    const long done = piece;
     steps -= done;
     if (steps_on_team_.size() <= static_cast<std::size_t>(team)) steps_on_team_.resize(team + 1, 0);
     steps_on_team_[team] += done;
-    drifted = false;
-    if (done < piece) {
-      // The drift of the next step left the lists outdated: rebuild them
-      // outside the team (the build runs its own parallel loops), then go on
-      // with that step's forces.
-      const auto t0 = clock::now();
-      rebuild_lists();
-      phase_seconds_.rebuild += seconds_since(t0);
-      drifted = true;
-    }
     if (adaptive)
       team_policy_.record(omp_get_max_threads(), team,
                           static_cast<double>(done) * static_cast<double>(particles_.size()),
@@ -288,7 +278,7 @@ void Engine::run(long steps) {
   }
 }
 
-long Engine::team_steps(long steps, bool drifted) {
+void Engine::team_steps(long steps) {
   using clock = std::chrono::steady_clock;
   const auto seconds_since = [](clock::time_point a) { return std::chrono::duration<double>(clock::now() - a).count(); };
   auto t0 = clock::now();
@@ -336,7 +326,7 @@ long Engine::team_steps(long steps, bool drifted) {
       const int me = omp_get_thread_num();
       const Vec3* x_built = lists_.built_for(n, walls_.size()) ? lists_.position_at_build_data() : nullptr;
       for (long s = 0; s < steps; ++s) {
-        if (s > 0 || !drifted) {
+        {  // the drift, and whether the lists must be rebuilt
           if (s == 0) {  // later steps' kick and drift are fused into the step before's sums
             if (me == 0) move_walls();
             double largest_d2 = 0;
@@ -395,7 +385,6 @@ long Engine::team_steps(long steps, bool drifted) {
       }
     }
   });
-  return steps;
 }
 
 void Engine::compute_forces(double interval) { evaluate(interval, 0.0); }

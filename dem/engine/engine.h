@@ -114,9 +114,9 @@ class Engine {
   // step), builds the lists and evaluates the forces of the initial state
   // (without advancing any tangential spring). Called by the first step().
   void setup();
-  // One step, or `steps` steps on one OpenMP team (a fork and a join per
-  // list rebuild, not per step: the team waits at the engine's own barriers,
-  // team_barrier.h). The same bits either way. With settings().adaptive_team
+  // One step, or `steps` steps on one OpenMP team (one fork and join for
+  // all of them, list rebuilds included: the team waits at the engine's own
+  // barriers, team_barrier.h). The same bits either way. With settings().adaptive_team
   // the team is the requested one or a single thread, whichever
   // team_policy.h measures faster, chosen between segments.
   void step();
@@ -244,10 +244,8 @@ class Engine {
   // the master's wall totals, counters and wall motion need the slots only:
   // no barrier between the sums and the next step. When a drift leaves the
   // lists outdated the team rebuilds them itself (rebuild_on_team) and goes
-  // on. With `drifted`, the first step's kick and drift are done (the lists
-  // were rebuilt after them) and its forces come first. Returns the steps
-  // completed: all of them.
-  long team_steps(long steps, bool drifted);
+  // on.
+  void team_steps(long steps);
   template <class Normal>
   void contact_forces(const Normal& normal, double interval, std::size_t begin, std::size_t end);
   template <class Then>

@@ -33,7 +33,11 @@ double TeamPolicy::piece_work(int requested) const {
   if (requested <= 1) return std::numeric_limits<double>::infinity();
   const bool fresh = requested != requested_;
   const Measurement ref = fresh ? Measurement{} : reference_total();
-  if (!fresh && !probing_ && ref.seconds >= settings_.measure_s) return std::numeric_limits<double>::infinity();
+  if (!fresh && !probing_ && ref.seconds >= settings_.measure_s) {
+    // Measured: run up to the next probe (at least measure_s, so that the
+    // segment stays the reference; the engine's team forks once per segment).
+    return std::max(until_probe_s_, settings_.measure_s) * ref.work / ref.seconds;
+  }
   // The rate of the size being measured: the probe's so far, else the reference's.
   const Measurement& seen = probing_ && !fresh ? probe_ : ref;
   if (!(seen.seconds > 0) || !(seen.work > 0)) return 0;

@@ -9,9 +9,9 @@
 // (engine.h, "Determinism"), so it may change the size between two segments
 // of steps without changing a bit.
 //
-// How: the engine hands over each segment it ran (the steps between two list
-// rebuilds, or up to the end of a run(): a few ms to tens of ms) as particle-
-// steps and wall seconds. The policy keeps the last `measure_s` seconds of
+// How: the engine hands over each segment it ran (steps on one team, list
+// rebuilds included; piece_work() says how long) as particle-steps and wall
+// seconds. The policy keeps the last `measure_s` seconds of
 // segments on the chosen team as its reference; after `probe_after_s` seconds
 // on the chosen team it runs the other size (one thread, or the requested
 // team) for at least `measure_s`, and switches to it only if it was faster by
@@ -25,7 +25,8 @@
 // engine runs short segments of piece_work() particle-steps (about a quarter
 // of measure_s at the rate seen so far; one step before any rate): a probe of
 // a team that has become very slow (one step took 15 ms with a core shared
-// and libgomp spinning) costs about measure_s, not a whole list interval.
+// and libgomp spinning) costs about measure_s. Otherwise a segment lasts
+// until the next probe is due (at least measure_s).
 //
 // The policy reads no clock: its time is the sum of the seconds it is given
 // (so its decisions can be tested with made-up timings).
@@ -51,7 +52,9 @@ class TeamPolicy {
   // `particle_steps` in `seconds` of wall time. A new `requested` starts afresh.
   void record(int requested, int team, double particle_steps, double seconds);
   // While measuring (the start, a probe): the particle-steps of the next
-  // segment (0: one step, no rate known yet); otherwise infinity.
+  // segment (0: one step, no rate known yet); otherwise the work of the
+  // seconds until the next probe (>= measure_s) at the reference's rate;
+  // infinity for a request of one thread.
   double piece_work(int requested) const;
 
   long probes() const { return probes_; }      // probes of the other size started

@@ -159,7 +159,8 @@ TEST(TeamPolicy, ShortSegmentsWhileMeasuring) {
   EXPECT_DOUBLE_EQ(policy.piece_work(2), 0.25 * 0.02 * 5000 / 0.001);
   policy.record(2, 1, 100000, 0.02);  // the probe is done: 1 thread 4.2x faster
   EXPECT_EQ(policy.switches(), 1);
-  EXPECT_EQ(policy.piece_work(2), inf);  // the probe became the new reference
+  // The probe became the new reference: up to the next probe, 0.5 s later.
+  EXPECT_DOUBLE_EQ(policy.piece_work(2), 0.5 * 100000 / 0.02);
 }
 
 // A new request (omp_set_num_threads between runs) starts afresh.
