@@ -440,6 +440,33 @@ TEST(Damping, HertzRestitutionIsIndependentOfImpactSpeed) {
   EXPECT_NEAR(restitution_of_impact(hertz_law(1.0), 0.1), 1.0, 1e-4);  // undamped: elastic rebound
 }
 
+// LIGGGHTS's `model hertz` damping in closed form on a fresh contact (no
+// stored spring, no increment): normal c sqrt(2 E* a m*) dh/dt, tangential
+// -c sqrt(8 G* a m*) v_t, c = 2 sqrt(5/6) |ln e| / sqrt(ln^2 e + pi^2). The law
+// takes the tangential root from the normal one (k_t/k_n = 4 G*/E*).
+TEST(Damping, HertzMindlinDampingForcesInClosedForm) {
+  const double e = 0.5;
+  const ContactLaw law = hertz_law(e);
+  const ContactPair pair = ContactPair::particles(R, 3 * R, mass, 2 * mass, 0.5);
+  const double c = 2 * std::sqrt(5.0 / 6.0) * std::abs(std::log(e)) / std::sqrt(std::log(e) * std::log(e) + M_PI * M_PI);
+  const double G_star = E / (4 * (1 + nu) * (2 - nu));
+  for (const double x : {1e-4, 1e-2}) {
+    ContactHistory history;
+    ContactKinematics k;
+    k.approach = x * R;
+    k.approach_rate = 0.1;
+    k.tangential_velocity = Vec3(1e-3, -2e-3, 0);  // slow: sticks (|F_T| << mu F_N)
+    const auto r = law.evaluate(pair, k, history);
+    const double a = std::sqrt(pair.effective_radius * k.approach);
+    const double F_normal = hertz_force(k.approach, pair.effective_radius) +
+                            c * std::sqrt(2 * E_star * a * pair.effective_mass) * k.approach_rate;
+    const Vec3 F_t = -c * std::sqrt(8 * G_star * a * pair.effective_mass) * k.tangential_velocity;
+    EXPECT_FALSE(r.sliding);
+    EXPECT_NEAR(r.normal_force / F_normal, 1.0, 1e-13);
+    EXPECT_NEAR((r.tangential_force - F_t).norm() / F_t.norm(), 0.0, 1e-13);
+  }
+}
+
 // Shearing a bonded contact in tension: the bond fails where the combined
 // criterion (T/F_b)^2 + (F_T/F_tb)^2 = 1 says (no friction in tension).
 TEST(ElasticPlasticAdhesive, BondedShearFailsOnTheCombinedCriterion) {
