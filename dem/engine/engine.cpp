@@ -445,7 +445,9 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
   };
 
   for (std::size_t i = begin; i < end; ++i) {
-    const Vec3 x_i = x[i], v_i = v[i], w_i = w[i];
+    // v[i] and w[i] are read where a contact touches, not held for the row:
+    // most rows have few touching entries, and held they were spilled.
+    const Vec3 x_i = x[i];
     const double R_i = radius[i], m_i = mass[i];
     // Body 1's sums in row order (skipping a zero entry adds nothing).
     Vec3 F_i = m_i * g;
@@ -483,7 +485,7 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
       const ContactPair pair{row_pair.effective_radius, row_pair.effective_mass, mu,
                              bonding && (!cap || (cap[i] == kNoCap && cap[j] == kNoCap))};
       const ContactKinematics kin =
-          contact_kinematics(h, n_ij, v_i - v[j], R_i - 0.5 * h, w_i, R_j - 0.5 * h, w[j], interval);
+          contact_kinematics(h, n_ij, v[i] - v[j], R_i - 0.5 * h, w[i], R_j - 0.5 * h, w[j], interval);
       ContactResponse r = evaluate_contact(pair, kin, state, cached ? caches + k : nullptr);
       if constexpr (Normal::can_bond) breaks += r.bond_broke;
       if (cap) cap_force(r, std::min(cap[i], cap[j]));
