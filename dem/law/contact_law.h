@@ -112,10 +112,8 @@ struct SpringRescale {
   // The factor on the stored force (k_old > 0): LIGGGHTS keeps the stored
   // displacement (F scaled by k_t/k_old); the dissipative rule scales F by
   // min(1, k_t/k_old), so a stiffer contact never adds energy.
-  // Liggghts: k_t (1/k_old), so the division waits only for the history, not
-  // for k_t at the end of the chain sqrt(r^2) -> h -> a -> k_t.
   static double factor(double k_old, double k_t) {
-    if constexpr (rule == TangentialRule::liggghts) return k_t * (1.0 / k_old);
+    if constexpr (rule == TangentialRule::liggghts) return k_t / k_old;
     else return std::min(1.0, k_t / k_old);
   }
   // The spring energy |F|^2/(2k) gained by the rescale of a stored force of
@@ -126,21 +124,19 @@ struct SpringRescale {
   static double energy_gain(double spring2_old, double k_old, double k_t) {
     if (!(k_old > 0) || !(k_t > 0) || spring2_old == 0) return 0.0;
     const double e_old = 0.5 * spring2_old / k_old;
-    if constexpr (rule == TangentialRule::liggghts) return e_old * (factor(k_old, k_t) - 1);
+    const double ratio = k_t / k_old;
+    if constexpr (rule == TangentialRule::liggghts) return e_old * (ratio - 1);
     else {
-      const double ratio = k_t / k_old;
       const double scale = std::min(1.0, ratio);
       return e_old * (scale * scale / ratio - 1);
     }
   }
 };
 
-// damping_root: sqrt(k_t m*) where the caller knows it already (a family with
-// a constant k_t/k_n, from the normal damping), else 0 (computed here).
 template <TangentialRule rule, bool can_bond>
 inline void tangential_update_for(const ContactPair& pair, const ContactKinematics& kin, double shear_modulus,
                                   double damping_coefficient, double tension, ContactHistory& history,
-                                  ContactResponse& r, double damping_root = 0) {
+                                  ContactResponse& r) {
   const Vec3& n = kin.normal;
   // While bonded, the area made at h_max stays attached (as far as the bond is
   // intact) and carries the shear, in compression and in tension alike.
@@ -175,10 +171,8 @@ inline void tangential_update_for(const ContactPair& pair, const ContactKinemati
     spring -= k_t * kin.tangential_increment;
   }
   Vec3 damping = Vec3::Zero();
-  if (damping_coefficient > 0 && k_t > 0) {
-    if (!(damping_root > 0)) damping_root = std::sqrt(k_t * pair.effective_mass);
-    damping = -damping_coefficient * damping_root * kin.tangential_velocity;
-  }
+  if (damping_coefficient > 0 && k_t > 0)
+    damping = -damping_coefficient * std::sqrt(k_t * pair.effective_mass) * kin.tangential_velocity;
 
   const auto coulomb = [&] {
     if constexpr (rule == TangentialRule::liggghts) return pair.friction * std::abs(r.normal_force);
@@ -340,20 +334,14 @@ template <class Normal>
     history.tangential_stiffness = 0;
     return r;
   }
-  double tangential_damping_root = 0;  // sqrt(k_t m*), where the family gives it from sqrt(k_n m*)
   if (damping_coefficient_ > 0) {
     const bool current_stiffness =
         Normal::tangential_rule == TangentialRule::liggghts || r.branch == Branch::loading;
     const double k = current_stiffness ? r.normal_stiffness : history.unloading.elastic_stiffness();
-    if (k > 0) {
-      const double root = std::sqrt(k * pair.effective_mass);
-      r.normal_force += damping_coefficient_ * root * kin.approach_rate;
-      if constexpr (Normal::constant_stiffness_ratio) tangential_damping_root = root * normal.root_stiffness_ratio();
-    }
+    if (k > 0) r.normal_force += damping_coefficient_ * std::sqrt(k * pair.effective_mass) * kin.approach_rate;
   }
   detail::tangential_update_for<Normal::tangential_rule, Normal::can_bond>(
-      pair, kin, normal.effective_shear_modulus(), damping_coefficient_, tension, history, r,
-      tangential_damping_root);
+      pair, kin, normal.effective_shear_modulus(), damping_coefficient_, tension, history, r);
   return r;
 }
 

@@ -52,18 +52,12 @@ class HertzNormal {
   static constexpr bool retraces_loading = true;  // elastic: unloading = loading
   static constexpr bool can_bond = false;         // bond_envelope() is always empty
   static constexpr bool shares_lookup = false;   // no table (see TabulatedNormal)
-  // k_t / k_n = 8 G* a / (2 E* a) = 4 G*/E* on every branch (no bond widens
-  // the sheared area), so the law takes the tangential damping's sqrt(k_t m*)
-  // from the normal damping's sqrt(k_n m*): one square root fewer.
-  static constexpr bool constant_stiffness_ratio = true;
   explicit HertzNormal(ElasticConstants elastic)
       : elastic_(elastic),
         E_star_(elastic.effective_modulus()),
-        G_star_(elastic.effective_shear_modulus()),
-        root_stiffness_ratio_(std::sqrt(4.0 * G_star_ / E_star_)) {}
+        G_star_(elastic.effective_shear_modulus()) {}
   const ElasticConstants& elastic() const { return elastic_; }
   double effective_shear_modulus() const { return G_star_; }
-  double root_stiffness_ratio() const { return root_stiffness_ratio_; }  // sqrt(k_t / k_n)
 
   LoadingPoint loading(double h, double R_star) const {
     const double a = std::sqrt(R_star * h);
@@ -84,7 +78,6 @@ class HertzNormal {
  private:
   ElasticConstants elastic_;
   double E_star_, G_star_;
-  double root_stiffness_ratio_;
 };
 
 // --------------------------------------------------------------------------
@@ -119,7 +112,6 @@ class ElasticPlasticAdhesiveNormal {
   static constexpr bool retraces_loading = false;
   static constexpr bool can_bond = true;
   static constexpr bool shares_lookup = false;
-  static constexpr bool constant_stiffness_ratio = false;  // k_t/k_n changes with the branch
   explicit ElasticPlasticAdhesiveNormal(const ElasticPlasticAdhesiveParameters& p);
   const ElasticConstants& elastic() const { return elastic_; }
   double effective_shear_modulus() const { return G_star_; }

@@ -17,7 +17,6 @@ class TabulatedNormal {
   static constexpr TangentialRule tangential_rule = TangentialRule::dissipative;
   static constexpr bool retraces_loading = false;
   static constexpr bool can_bond = true;
-  static constexpr bool constant_stiffness_ratio = false;  // k_t/k_n changes with the branch
   // Validates the tables (lengths, log-uniform grid, positivity) and throws
   // io::InputError naming the column on failure.
   explicit TabulatedNormal(const io::LawTables& tables);
