@@ -442,8 +442,7 @@ TEST(Damping, HertzRestitutionIsIndependentOfImpactSpeed) {
 
 // LIGGGHTS's `model hertz` damping in closed form on a fresh contact (no
 // stored spring, no increment): normal c sqrt(2 E* a m*) dh/dt, tangential
-// -c sqrt(8 G* a m*) v_t, c = 2 sqrt(5/6) |ln e| / sqrt(ln^2 e + pi^2). The law
-// takes the tangential root from the normal one (k_t/k_n = 4 G*/E*).
+// -c sqrt(8 G* a m*) v_t, c = 2 sqrt(5/6) |ln e| / sqrt(ln^2 e + pi^2).
 TEST(Damping, HertzMindlinDampingForcesInClosedForm) {
   const double e = 0.5;
   const ContactLaw law = hertz_law(e);
