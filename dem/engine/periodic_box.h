@@ -73,10 +73,14 @@ struct FastBox {
       lower[k] = p ? 0.0 : -inf;
     }
   }
-  Vec3 minimum_image(Vec3 d) const {
-    for (int k = 0; k < 3; ++k)
-      if (std::abs(d[k]) > half[k]) d[k] -= std::copysign(length[k], d[k]);
-    return d;
+  // Component by component in scalars (the same arithmetic): changing one
+  // lane of a Vec3 made GCC round-trip it through the stack on every list
+  // entry of the force loop.
+  static double image(double d, double half, double length) {
+    return std::abs(d) > half ? d - std::copysign(length, d) : d;
+  }
+  Vec3 minimum_image(const Vec3& d) const {
+    return Vec3(image(d.x(), half[0], length[0]), image(d.y(), half[1], length[1]), image(d.z(), half[2], length[2]));
   }
   void wrap(Vec3& x) const {
     for (int k = 0; k < 3; ++k) {
