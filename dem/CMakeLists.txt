@@ -24,3 +24,8 @@ endforeach()
 add_custom_command(TARGET greenbody-dem POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:greenbody-dem> -P ${CMAKE_SOURCE_DIR}/cmake/check_no_dealii.cmake
   VERBATIM)
+
+# The batch kernel: sqrt on vectors without errno calls, and no fused
+# multiply-add on any width (the scalar law's roundings, hertz_mindlin_batch.cpp).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/hertz_mindlin_batch.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")

@@ -1,6 +1,7 @@
 #include "dem/engine/engine.h"
 
 #include "dem/engine/binary_io.h"
+#include "dem/engine/hertz_mindlin_batch.h"
 
 #include <Eigen/Geometry>  // cross products
 
@@ -53,6 +54,18 @@ inline void release(ContactState& state, ContactBranchCache* cache, bool beyond_
   } else if (state.tangential_stiffness != 0) {
     state.tangential_force.setZero();
     state.tangential_stiffness = 0;
+  }
+}
+
+// The same for a list entry whose force slot may still hold the last
+// touching evaluation's force: cleared on the transition only (the sums add
+// every slot unconditionally).
+inline void release_entry(ContactState& state, ContactBranchCache* cache, PairForce& slot, std::uint8_t& touching,
+                          bool beyond_skin) {
+  release(state, cache, beyond_skin);
+  if (touching) {
+    slot = PairForce{};
+    touching = 0;
   }
 }
 
@@ -498,7 +511,13 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
     return r;
   };
 
-  for (std::size_t i = begin; i < end; ++i) {
+  // Hertz–Mindlin: the same rows in batches (hertz_mindlin_rows), unless
+  // the slip energy is tracked.
+  constexpr bool batchable = std::is_same_v<Normal, HertzNormal>;
+  if (batchable && settings_.batch_contacts && !slip_rows) {
+    if constexpr (batchable) hertz_mindlin_rows(normal, interval, begin, end);
+  } else
+  for (std::size_t i = end; i-- > begin;) {  // rows in descending order (the order of the sums, engine.h)
     // v[i] and w[i] are read where a contact touches, not held for the row:
     // most rows have few touching entries, and held they were spilled.
     const Vec3 x_i = x[i];
@@ -518,12 +537,8 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
       const double r2 = d.squaredNorm();
       if (r2 >= reach * reach && !held_open(state)) {
         const double reach_with_skin = reach + skin;
-        release(state, cached ? caches + k : nullptr,
-                r2 >= reach_with_skin * reach_with_skin);  // gap >= skin, without a square root
-        if (touching[k]) {  // written on the transition only: the sum below adds it unconditionally
-          slots[k] = PairForce{};
-          touching[k] = 0;
-        }
+        release_entry(state, cached ? caches + k : nullptr, slots[k], touching[k],
+                      r2 >= reach_with_skin * reach_with_skin);  // gap >= skin, without a square root
         continue;
       }
       const double distance = std::sqrt(r2);
@@ -553,6 +568,10 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
       out.second_torque = (R_j - half_approach) * normal_cross_force;
       F_i += force;
       T_i -= (R_i - half_approach) * normal_cross_force;
+      if (j < end) {  // body 2 in this block: its row is summed, its other contacts follow
+        force_out[j] -= force;
+        torque_out[j] -= out.second_torque;
+      }
     }
     force_out[i] = F_i;
     torque_out[i] = T_i;
@@ -593,6 +612,121 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
   }
 }
 
+// contact_forces' pair rows for Hertz–Mindlin without slip tracking: the
+// rows are scanned as in the scalar loop (open entries released there), the
+// touching contacts gathered into a batch (hertz_mindlin_batch.h) and
+// evaluated kLanes at a time; then, in the order they were met, each result
+// goes to its history, its slot and its row's sums. The same operations on
+// every contact and the same order of every sum: the scalar loop's bits.
+void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std::size_t begin, std::size_t end) {
+  Particles& P = particles_;
+  const FastBox box(settings_.box);
+  const double skin = settings_.skin;
+  const Vec3 g = settings_.gravity;
+  const Vec3* const x = P.position.data();
+  const Vec3* const v = P.velocity.data();
+  const Vec3* const w = P.angular_velocity.data();
+  const double* const radius = P.radius.data();
+  const double* const mass = P.mass.data();
+  Vec3* const force_out = P.force.data();
+  Vec3* const torque_out = P.torque.data();
+  const ContactLists::Index* const offsets = &lists_.pair_begin_ref();
+  const ContactLists::Index* const partner = lists_.partner_data();
+  ContactState* const states = lists_.pair_state_data();
+  PairForce* const slots = pair_forces_.data();
+  std::uint8_t* const touching = pair_touching_.data();
+  const double* const cap = force_cap_.empty() ? nullptr : force_cap_.data();
+  const double E_star = normal.effective_modulus(), G_star = normal.effective_shear_modulus();
+  batch::HertzMindlinConstants constants;
+  constants.force_factor = 4.0 / 3.0 * E_star;  // HertzNormal::loading's roundings
+  constants.stiffness_factor = 2.0 * E_star;
+  constants.shear_factor = 8.0 * G_star;
+  constants.damping = law_.damping_coefficient();
+  constants.friction = settings_.particle_friction;
+  constants.interval = interval;
+  constants.capped = cap != nullptr;
+  batch::HertzMindlinBatch b;
+  const auto flush = [&] {
+    if (b.count == 0) return;
+    batch::evaluate(constants, b);
+    for (std::size_t c = 0; c < b.count; ++c) {
+      const ContactLists::Index k = b.entry[c];
+      const std::size_t i = b.row[c];
+      ContactState& state = states[k];
+      state.h_max = b.h_max[c];
+      state.tangential_force = Vec3(b.ftx[c], b.fty[c], b.ftz[c]);
+      state.tangential_stiffness = b.k_t[c];
+      const Vec3 force(b.fx[c], b.fy[c], b.fz[c]);
+      const Vec3 second_torque(b.t2x[c], b.t2y[c], b.t2z[c]);
+      slots[k].force = force;
+      slots[k].second_torque = second_torque;
+      touching[k] = 1;
+      force_out[i] += force;
+      torque_out[i] -= Vec3(b.t1x[c], b.t1y[c], b.t1z[c]);
+      const std::size_t j = b.partner[c];
+      if (j < end) {
+        force_out[j] -= force;
+        torque_out[j] -= second_torque;
+      }
+    }
+    b.count = 0;
+  };
+  for (std::size_t i = end; i-- > begin;) {
+    const Vec3 x_i = x[i];
+    const double R_i = radius[i], m_i = mass[i];
+    // The row's sums start here and are completed by flush, in entry order.
+    force_out[i] = m_i * g;
+    torque_out[i] = Vec3::Zero();
+    RowPairConstants row_pair(R_i, m_i);
+    const ContactLists::Index row_end = offsets[i + 1];
+    for (ContactLists::Index k = offsets[i]; k < row_end; ++k) {
+      const auto j = partner[k];
+      const Vec3 d = box.minimum_image(x_i - x[j]);
+      const double R_j = radius[j];
+      const double reach = R_i + R_j;
+      const double r2 = d.squaredNorm();
+      if (r2 >= reach * reach) {  // Hertz holds no bond open
+        const double reach_with_skin = reach + skin;
+        release_entry(states[k], nullptr, slots[k], touching[k], r2 >= reach_with_skin * reach_with_skin);
+        continue;
+      }
+      if (b.full()) flush();
+      row_pair.set_partner(R_j, mass[j]);
+      const std::size_t c = b.count++;
+      b.entry[c] = k;
+      b.row[c] = static_cast<std::uint32_t>(i);
+      b.partner[c] = j;
+      b.dx[c] = d.x();
+      b.dy[c] = d.y();
+      b.dz[c] = d.z();
+      b.r2[c] = r2;
+      b.reach[c] = reach;
+      b.radius_1[c] = R_i;
+      b.radius_2[c] = R_j;
+      b.effective_radius[c] = row_pair.effective_radius;
+      b.effective_mass[c] = row_pair.effective_mass;
+      const Vec3 relative_velocity = v[i] - v[j];
+      b.rvx[c] = relative_velocity.x();
+      b.rvy[c] = relative_velocity.y();
+      b.rvz[c] = relative_velocity.z();
+      b.w1x[c] = w[i].x();
+      b.w1y[c] = w[i].y();
+      b.w1z[c] = w[i].z();
+      b.w2x[c] = w[j].x();
+      b.w2y[c] = w[j].y();
+      b.w2z[c] = w[j].z();
+      b.cap[c] = cap ? std::min(cap[i], cap[j]) : kNoCap;
+      const ContactState& state = states[k];
+      b.h_max[c] = state.h_max;
+      b.ftx[c] = state.tangential_force.x();
+      b.fty[c] = state.tangential_force.y();
+      b.ftz[c] = state.tangential_force.z();
+      b.k_t[c] = state.tangential_stiffness;
+    }
+  }
+  flush();
+}
+
 // Called inside a parallel region, after the barrier that follows
 // contact_forces, for the thread's block: each particle adds to its own row's
 // sum (left in P.force/P.torque) the contacts where it is body 2 and its
@@ -612,11 +746,19 @@ void Engine::sum_forces(double kick, std::size_t begin, std::size_t end, const T
   const ContactLists::Index* const wall_offsets = &lists_.wall_begin_ref();
   const PairForce* const slots = pair_forces_.data();
   const WallForce* const wall_slots = wall_forces_.data();
+  // Entries below this one belong to rows of earlier blocks (rows are stored
+  // in order): contacts whose body 1 another thread evaluated.
+  const ContactLists::Index first_entry = (&lists_.pair_begin_ref())[begin];
   for (std::size_t i = begin; i < end; ++i) {
     Vec3 F = force[i];
     Vec3 T = torque[i];
-    const ContactLists::Index second_end = second_offsets[i + 1];
-    for (ContactLists::Index s = second_offsets[i]; s < second_end; ++s) {
+    // i's contacts as body 2 with a body 1 of an earlier block: the first
+    // entries of its transposed row (ascending body 1), taken in descending
+    // order after those of its own block (contact_forces).
+    const ContactLists::Index second_begin = second_offsets[i], second_end = second_offsets[i + 1];
+    ContactLists::Index cross_end = second_begin;
+    while (cross_end < second_end && second[cross_end] < first_entry) ++cross_end;
+    for (ContactLists::Index s = cross_end; s-- > second_begin;) {
       // Zero unless touching: read whatever it holds rather than branch on
       // pair_touching_ (skipping the open ones on that byte: 4-6 % more CPU
       // time on the benchmark, a mispredicted branch per open entry).

@@ -79,6 +79,11 @@ struct EngineSettings {
   // bits either way; off: always the requested team (tests, timings).
   bool adaptive_team = false;
   TeamPolicySettings team_policy;
+  // Hertz–Mindlin without slip tracking: evaluate the touching pairs in
+  // batches, several contacts per vector operation (hertz_mindlin_batch.h).
+  // The same bits as the scalar loop (off: the scalar loop, for the tests
+  // that compare both).
+  bool batch_contacts = true;
 };
 
 // What the force loop leaves for each pair contact: the force on body 1 and
@@ -222,10 +227,16 @@ class Engine {
 
  private:
   // The force evaluation; with kick > 0 the closing half kick v += kick F/m
-  // (and omega) is fused into the per-particle sum. contact_forces leaves in
-  // Particles::force/torque each particle's gravity plus its own row (the
-  // contacts where it is body 1), summed in row order; sum_forces adds the
-  // transposed row and the walls, so the order of the sum is fixed.
+  // (and omega) is fused into the per-particle sum. The order of each
+  // particle's sum is fixed, whatever the team: gravity, its own row (the
+  // contacts where it is body 1) in entry order, its contacts as body 2 in
+  // descending order of body 1, then its walls. contact_forces visits a
+  // block's rows from the last to the first, so a contact whose body 2 is in
+  // the same block is subtracted from body 2 at once (its row is done, the
+  // lower rows come after); sum_forces adds the contacts whose body 1 is in
+  // an earlier block (from their slots, after the barrier: they are the
+  // lowest body 1s, so they come last) and the walls. One thread: no slot is
+  // read back at all.
   //
   // Threads: one team per step (step() runs the drift, the forces and the
   // sums in one parallel region; evaluate() the forces and sums), each thread
@@ -248,6 +259,7 @@ class Engine {
   void team_steps(long steps);
   template <class Normal>
   void contact_forces(const Normal& normal, double interval, std::size_t begin, std::size_t end);
+  void hertz_mindlin_rows(const HertzNormal& normal, double interval, std::size_t begin, std::size_t end);
   template <class Then>
   void sum_forces(double kick, std::size_t begin, std::size_t end, const Then& then);
   void finish_evaluation();

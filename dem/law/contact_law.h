@@ -76,6 +76,7 @@ class ContactLaw {
   const ElasticConstants& elastic() const;
   const NormalModel& normal() const { return normal_; }
   const DampingParameters& damping() const { return damping_; }
+  double damping_coefficient() const { return damping_coefficient_; }  // damping().coefficient(), as used
 
  private:
   NormalModel normal_;

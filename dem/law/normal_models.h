@@ -57,6 +57,7 @@ class HertzNormal {
         E_star_(elastic.effective_modulus()),
         G_star_(elastic.effective_shear_modulus()) {}
   const ElasticConstants& elastic() const { return elastic_; }
+  double effective_modulus() const { return E_star_; }
   double effective_shear_modulus() const { return G_star_; }
 
   LoadingPoint loading(double h, double R_star) const {
