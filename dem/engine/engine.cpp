@@ -321,7 +321,10 @@ void Engine::team_steps(long steps) {
   };
   // One particle's opening half kick and drift, and how far it got from
   // where the lists were built (x_built null: not built yet).
-  const auto kick_drift = [&](std::size_t i, double& largest_d2, const Vec3* x_built) {
+  // Captured by value: by reference, every pointer was reloaded after each
+  // store through another (they might alias), ~10 % of the step.
+  const auto kick_drift = [x, v, w, F, T, inv_m, inv_I, half, dt, box](std::size_t i, double& largest_d2,
+                                                                     const Vec3* x_built) {
     const Vec3 v_i = v[i] + (half * inv_m[i]) * F[i];
     v[i] = v_i;
     w[i] += (half * inv_I[i]) * T[i];
