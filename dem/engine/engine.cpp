@@ -221,8 +221,8 @@ int Engine::team_size() const {
 void Engine::cut_rows(int threads) {
   const std::size_t n = particles_.size();
   const auto work_before = [&](std::size_t i) {  // work of particles [0, i)
-    return static_cast<double>(lists_.pair_begin(i)) + static_cast<double>(lists_.second_begin(i)) +
-           static_cast<double>(lists_.wall_begin(i)) + 4.0 * static_cast<double>(i);
+    return static_cast<double>(lists_.pair_begin(i)) + static_cast<double>(lists_.wall_begin(i)) +
+           2.0 * static_cast<double>(i);
   };
   const bool listed = lists_.built_for(n, walls_.size()) && lists_.transposed();
   rows_of_thread_.assign(static_cast<std::size_t>(threads) + 1, n);
