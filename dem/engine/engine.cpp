@@ -622,23 +622,31 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
 // goes to its history, its slot and its row's sums. The same operations on
 // every contact and the same order of every sum: the scalar loop's bits.
 void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std::size_t begin, std::size_t end) {
-  Particles& P = particles_;
   const FastBox box(settings_.box);
   const double skin = settings_.skin;
   const Vec3 g = settings_.gravity;
-  const Vec3* const x = P.position.data();
-  const Vec3* const v = P.velocity.data();
-  const Vec3* const w = P.angular_velocity.data();
-  const double* const radius = P.radius.data();
-  const double* const mass = P.mass.data();
-  Vec3* const force_out = P.force.data();
-  Vec3* const torque_out = P.torque.data();
-  const ContactLists::Index* const offsets = &lists_.pair_begin_ref();
-  const ContactLists::Index* const partner = lists_.partner_data();
-  ContactState* const states = lists_.pair_state_data();
-  PairForce* const slots = pair_forces_.data();
-  std::uint8_t* const touching = pair_touching_.data();
-  const double* const cap = force_cap_.empty() ? nullptr : force_cap_.data();
+  // The raw arrays (see contact_forces), in one struct.
+  struct {
+    const Vec3 *x, *v, *w;
+    const double *radius, *mass, *cap;
+    Vec3 *force, *torque;
+    const ContactLists::Index *offsets, *partner;
+    ContactState* states;
+    PairForce* slots;
+    std::uint8_t* touching;
+  } const a{particles_.position.data(),
+            particles_.velocity.data(),
+            particles_.angular_velocity.data(),
+            particles_.radius.data(),
+            particles_.mass.data(),
+            force_cap_.empty() ? nullptr : force_cap_.data(),
+            particles_.force.data(),
+            particles_.torque.data(),
+            &lists_.pair_begin_ref(),
+            lists_.partner_data(),
+            lists_.pair_state_data(),
+            pair_forces_.data(),
+            pair_touching_.data()};
   const double E_star = normal.effective_modulus(), G_star = normal.effective_shear_modulus();
   batch::HertzMindlinConstants constants;
   constants.force_factor = 4.0 / 3.0 * E_star;  // HertzNormal::loading's roundings
@@ -647,7 +655,7 @@ void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std:
   constants.damping = law_.damping_coefficient();
   constants.friction = settings_.particle_friction;
   constants.interval = interval;
-  constants.capped = cap != nullptr;
+  constants.capped = a.cap != nullptr;
   batch::HertzMindlinBatch b;
   const auto flush = [&] {
     if (b.count == 0) return;
@@ -655,46 +663,46 @@ void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std:
     for (std::size_t c = 0; c < b.count; ++c) {
       const ContactLists::Index k = b.entry[c];
       const std::size_t i = b.row[c];
-      ContactState& state = states[k];
+      ContactState& state = a.states[k];
       state.h_max = b.h_max[c];
       state.tangential_force = Vec3(b.ftx[c], b.fty[c], b.ftz[c]);
       state.tangential_stiffness = b.k_t[c];
       const Vec3 force(b.fx[c], b.fy[c], b.fz[c]);
       const Vec3 second_torque(b.t2x[c], b.t2y[c], b.t2z[c]);
-      slots[k].force = force;
-      slots[k].second_torque = second_torque;
-      touching[k] = 1;
-      force_out[i] += force;
-      torque_out[i] -= Vec3(b.t1x[c], b.t1y[c], b.t1z[c]);
+      a.slots[k].force = force;
+      a.slots[k].second_torque = second_torque;
+      a.touching[k] = 1;
+      a.force[i] += force;
+      a.torque[i] -= Vec3(b.t1x[c], b.t1y[c], b.t1z[c]);
       const std::size_t j = b.partner[c];
       if (j < end) {
-        force_out[j] -= force;
-        torque_out[j] -= second_torque;
+        a.force[j] -= force;
+        a.torque[j] -= second_torque;
       }
     }
     b.count = 0;
   };
   for (std::size_t i = end; i-- > begin;) {
-    const Vec3 x_i = x[i];
-    const double R_i = radius[i], m_i = mass[i];
+    const Vec3 x_i = a.x[i];
+    const double R_i = a.radius[i], m_i = a.mass[i];
     // The row's sums start here and are completed by flush, in entry order.
-    force_out[i] = m_i * g;
-    torque_out[i] = Vec3::Zero();
+    a.force[i] = m_i * g;
+    a.torque[i] = Vec3::Zero();
     RowPairConstants row_pair(R_i, m_i);
-    const ContactLists::Index row_end = offsets[i + 1];
-    for (ContactLists::Index k = offsets[i]; k < row_end; ++k) {
-      const auto j = partner[k];
-      const Vec3 d = box.minimum_image(x_i - x[j]);
-      const double R_j = radius[j];
+    const ContactLists::Index row_end = a.offsets[i + 1];
+    for (ContactLists::Index k = a.offsets[i]; k < row_end; ++k) {
+      const auto j = a.partner[k];
+      const Vec3 d = box.minimum_image(x_i - a.x[j]);
+      const double R_j = a.radius[j];
       const double reach = R_i + R_j;
       const double r2 = d.squaredNorm();
       if (r2 >= reach * reach) {  // Hertz holds no bond open
         const double reach_with_skin = reach + skin;
-        release_entry(states[k], nullptr, slots[k], touching[k], r2 >= reach_with_skin * reach_with_skin);
+        release_entry(a.states[k], nullptr, a.slots[k], a.touching[k], r2 >= reach_with_skin * reach_with_skin);
         continue;
       }
       if (b.full()) flush();
-      row_pair.set_partner(R_j, mass[j]);
+      row_pair.set_partner(R_j, a.mass[j]);
       const std::size_t c = b.count++;
       b.entry[c] = k;
       b.row[c] = static_cast<std::uint32_t>(i);
@@ -708,18 +716,18 @@ void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std:
       b.radius_2[c] = R_j;
       b.effective_radius[c] = row_pair.effective_radius;
       b.effective_mass[c] = row_pair.effective_mass;
-      const Vec3 relative_velocity = v[i] - v[j];
+      const Vec3 relative_velocity = a.v[i] - a.v[j];
       b.rvx[c] = relative_velocity.x();
       b.rvy[c] = relative_velocity.y();
       b.rvz[c] = relative_velocity.z();
-      b.w1x[c] = w[i].x();
-      b.w1y[c] = w[i].y();
-      b.w1z[c] = w[i].z();
-      b.w2x[c] = w[j].x();
-      b.w2y[c] = w[j].y();
-      b.w2z[c] = w[j].z();
-      b.cap[c] = cap ? std::min(cap[i], cap[j]) : kNoCap;
-      const ContactState& state = states[k];
+      b.w1x[c] = a.w[i].x();
+      b.w1y[c] = a.w[i].y();
+      b.w1z[c] = a.w[i].z();
+      b.w2x[c] = a.w[j].x();
+      b.w2y[c] = a.w[j].y();
+      b.w2z[c] = a.w[j].z();
+      b.cap[c] = a.cap ? std::min(a.cap[i], a.cap[j]) : kNoCap;
+      const ContactState& state = a.states[k];
       b.h_max[c] = state.h_max;
       b.ftx[c] = state.tangential_force.x();
       b.fty[c] = state.tangential_force.y();

@@ -134,7 +134,9 @@ TEST(EngineBatch, EveryVectorWidthGivesTheScalarLawsBits) {
       EXPECT_GT(separated, 0);
       EXPECT_GT(sliding, 5);
       EXPECT_LT(sliding, 55);
-      if (capped) EXPECT_GT(capped_seen, 5);
+      if (capped) {
+        EXPECT_GT(capped_seen, 5);
+      }
     }
   }
   EXPECT_GE(widths_tried, 2u);  // 2 lanes always, on each of the two passes

@@ -213,10 +213,10 @@ TEST(EngineContacts, ListsAndCarriedHistoriesAreTheSameForAnyTeam) {
       differ += (&team.second_begin_ref())[i] != (&one.second_begin_ref())[i];
       differ += (&team.wall_begin_ref())[i] != (&one.wall_begin_ref())[i];
     }
-    for (std::size_t k = 0; k < one.pair_entries(); ++k)
+    for (ContactLists::Index k = 0; k < one.pair_entries(); ++k)
       differ += team.partner(k) != one.partner(k) || team.pair_state(k).h_max != one.pair_state(k).h_max ||
                 team.second_entry(k) != one.second_entry(k);
-    for (std::size_t q = 0; q < one.wall_entries(); ++q)
+    for (ContactLists::Index q = 0; q < one.wall_entries(); ++q)
       differ += team.wall_of(q) != one.wall_of(q) || team.wall_state(q).h_max != one.wall_state(q).h_max;
     EXPECT_EQ(differ, 0u) << threads << " threads";
   }
