@@ -618,7 +618,7 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
 // contact_forces' pair rows for Hertz–Mindlin without slip tracking: the
 // rows are scanned as in the scalar loop (open entries released there), the
 // touching contacts gathered into a batch (hertz_mindlin_batch.h) and
-// evaluated kLanes at a time; then, in the order they were met, each result
+// evaluated 2 to 8 at a time; then, in the order they were met, each result
 // goes to its history, its slot and its row's sums. The same operations on
 // every contact and the same order of every sum: the scalar loop's bits.
 void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std::size_t begin, std::size_t end) {

@@ -1,6 +1,6 @@
 #pragma once
 // Hertz–Mindlin (HertzNormal with the LIGGGHTS tangential rule, no bonds)
-// evaluated for a batch of touching particle pairs, kLanes contacts at a time.
+// evaluated for a batch of touching particle pairs, several contacts at a time.
 //
 // Why: one contact is a chain of about 200 dependent operations with four
 // square roots and four divisions (distance, normal, contact radius, both
@@ -18,9 +18,6 @@
 // 3-vector dot is (x0 y0 + x1 y1) + x2 y2, its cross the textbook formula),
 // and each branch is a per-lane select of what the scalar would have
 // computed. The test EngineBatch.* compares both paths bit for bit.
-#include <cstddef>
-#include <cstdint>
-
 #include <cstddef>
 #include <cstdint>
 
