@@ -216,8 +216,10 @@ int Engine::team_size() const {
 }
 
 // Blocks of consecutive particles with about equal work: a particle costs its
-// pair row (forces), its transposed row (sums) and its walls, plus a fixed
-// share for its own kick, drift and sum.
+// pair row (forces; its contacts as body 2 are mostly summed there too) and
+// its walls, plus a fixed share for its own kick, drift and sum. (Weighing
+// the row's touching contacts twice more, from the carried histories, gave
+// no measurable change on 2 threads: 1.59x vs 1.47-1.68x, session 9.)
 void Engine::cut_rows(int threads) {
   const std::size_t n = particles_.size();
   const auto work_before = [&](std::size_t i) {  // work of particles [0, i)
