@@ -2,6 +2,7 @@
 # DEM use), the law tester, and the DEM engine. Must never see deal.II.
 file(GLOB_RECURSE dem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER dem_sources EXCLUDE REGEX ".*/main\\.cpp$")
+list(FILTER dem_sources EXCLUDE REGEX ".*/engine/kernels/.*")
 add_library(greenbody_dem STATIC ${dem_sources})
 target_include_directories(greenbody_dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(greenbody_dem
@@ -25,7 +26,19 @@ add_custom_command(TARGET greenbody-dem POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:greenbody-dem> -P ${CMAKE_SOURCE_DIR}/cmake/check_no_dealii.cmake
   VERBATIM)
 
-# The batch kernel: sqrt on vectors without errno calls, and no fused
-# multiply-add on any width (the scalar law's roundings, hertz_mindlin_batch.cpp).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/hertz_mindlin_batch.cpp
-  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")
+# The batch kernels (engine/kernels/, engine/lanes.h): each file compiled
+# once per vector width with that width's ISA, GB_LANES = 8 (AVX-512F and
+# DQ), 4 (AVX2) and 2 (the baseline's SSE2); the engine picks one at run time
+# (pair_batch.h). sqrt on vectors without errno calls, and no fused
+# multiply-add on any width: the scalar law's roundings.
+file(GLOB dem_kernels CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/kernels/*.cpp)
+foreach(lanes 2 4 8)
+  add_library(greenbody_dem_lanes${lanes} OBJECT ${dem_kernels})
+  target_include_directories(greenbody_dem_lanes${lanes} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(greenbody_dem_lanes${lanes} PRIVATE greenbody_warnings)
+  target_compile_definitions(greenbody_dem_lanes${lanes} PRIVATE GB_LANES=${lanes})
+  target_compile_options(greenbody_dem_lanes${lanes} PRIVATE -fno-math-errno -ffp-contract=off)
+  target_sources(greenbody_dem PRIVATE $<TARGET_OBJECTS:greenbody_dem_lanes${lanes}>)
+endforeach()
+target_compile_options(greenbody_dem_lanes8 PRIVATE -mavx512f -mavx512dq)
+target_compile_options(greenbody_dem_lanes4 PRIVATE -mavx2)

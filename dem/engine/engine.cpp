@@ -1,6 +1,7 @@
 #include "dem/engine/engine.h"
 
 #include "dem/engine/binary_io.h"
+#include "dem/engine/dissipative_normal.h"
 #include "dem/engine/hertz_mindlin_batch.h"
 
 #include <Eigen/Geometry>  // cross products
@@ -451,6 +452,193 @@ void Engine::finish_evaluation() {
   phase_seconds_.walls += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+namespace {
+
+// The raw arrays of the batched rows (see contact_forces), in one struct.
+struct PairRowArrays {
+  const Vec3 *x, *v, *w;
+  const double *radius, *mass, *cap;
+  Vec3 *force, *torque;
+  const ContactLists::Index *offsets, *partner;
+  ContactState* states;
+  ContactBranchCache* caches;  // null for a family without the branch cache
+  PairForce* slots;
+  std::uint8_t* touching;
+};
+
+// Hertz–Mindlin in batched_pair_rows: the history is h_max and the spring,
+// the whole law is the kernel (hertz_mindlin_batch.h).
+struct HertzMindlinRows {
+  static constexpr bool can_bond = false;
+  batch::HertzMindlinConstants constants;
+  batch::HertzMindlinBatch batch;
+
+  void gather(std::size_t c, const ContactState& state) {
+    batch.h_max[c] = state.h_max;
+    batch.ftx[c] = state.tangential_force.x();
+    batch.fty[c] = state.tangential_force.y();
+    batch.ftz[c] = state.tangential_force.z();
+    batch.k_t[c] = state.tangential_stiffness;
+  }
+  void evaluate(const PairRowArrays&) { batch::evaluate(constants, batch); }
+  void write_back(std::size_t c, ContactState& state) {
+    state.h_max = batch.h_max[c];
+    state.tangential_force = Vec3(batch.ftx[c], batch.fty[c], batch.ftz[c]);
+    state.tangential_stiffness = batch.k_t[c];
+  }
+};
+
+// The elastic–plastic families (dissipative tangential rule, bonds) in
+// batched_pair_rows: the normal branch contact by contact (normal_update and
+// the damping stiffness evaluate_with picks), its history written back at
+// once; the rest in the kernel (dissipative_batch.h), whose spring and bond
+// failure write_back stores.
+template <class Normal>
+struct DissipativeRows {
+  static constexpr bool can_bond = true;
+  const Normal& normal;
+  bool bonding;  // EngineSettings::particle_bonding
+  batch::DissipativeConstants constants;
+  batch::DissipativeBatch batch;
+  long breaks = 0;
+
+  void gather(std::size_t c, const ContactState& state) {
+    batch.ftx[c] = state.tangential_force.x();
+    batch.fty[c] = state.tangential_force.y();
+    batch.ftz[c] = state.tangential_force.z();
+    batch.k_t[c] = state.tangential_stiffness;
+  }
+  void evaluate(const PairRowArrays& a) {
+    batch::DissipativeBatch& b = batch;
+    for (std::size_t c = 0; c < b.count; ++c) {
+      const ContactLists::Index k = b.entry[c];
+      const std::size_t i = b.row[c], j = b.partner[c];
+      ContactState& state = a.states[k];
+      ContactBranchCache& cache = a.caches[k];
+      // contact_forces' pair, h and evaluate_contact, up to the tangential rule
+      const ContactPair pair{b.effective_radius[c], b.effective_mass[c], constants.friction,
+                             bonding && (!a.cap || (a.cap[i] == kNoCap && a.cap[j] == kNoCap))};
+      const double h = b.reach[c] - std::sqrt(b.r2[c]);
+      ContactHistory history = join_history(state, &cache);
+      breaks += batch::normal_branch_into(normal, pair, h, constants.damping > 0, history, b, c);
+      const bool cache_changed = history.h_max != state.h_max || history.bond_opening_max != cache.bond_opening_max;
+      split_history(history, state, cache_changed ? &cache : nullptr);
+    }
+    batch::evaluate(constants, b);
+  }
+  void write_back(std::size_t c, ContactState& state) {
+    state.tangential_force = Vec3(batch.ftx[c], batch.fty[c], batch.ftz[c]);
+    state.tangential_stiffness = batch.k_t[c];
+    if (batch.bond_broke[c] != 0) {
+      state.bond = BondState::broken;
+      ++breaks;
+    }
+  }
+  static constexpr double kNoCap = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+
+// contact_forces' pair rows in batches (Rows: HertzMindlinRows or
+// DissipativeRows): the rows are scanned as in the scalar loop (open entries
+// released there), the touching contacts gathered into the batch and
+// evaluated 2 to 8 at a time; then, in the order they were met, each result
+// goes to its history, its slot and its row's sums. The same operations on
+// every contact and the same order of every sum: the scalar loop's bits.
+template <class Rows>
+void Engine::batched_pair_rows(Rows& rows, std::size_t begin, std::size_t end) {
+  const FastBox box(settings_.box);
+  const double skin = settings_.skin;
+  const Vec3 g = settings_.gravity;
+  const PairRowArrays a{particles_.position.data(),
+                        particles_.velocity.data(),
+                        particles_.angular_velocity.data(),
+                        particles_.radius.data(),
+                        particles_.mass.data(),
+                        force_cap_.empty() ? nullptr : force_cap_.data(),
+                        particles_.force.data(),
+                        particles_.torque.data(),
+                        &lists_.pair_begin_ref(),
+                        lists_.partner_data(),
+                        lists_.pair_state_data(),
+                        Rows::can_bond ? lists_.pair_cache_data() : nullptr,
+                        pair_forces_.data(),
+                        pair_touching_.data()};
+  auto& b = rows.batch;
+  const auto flush = [&] {
+    if (b.count == 0) return;
+    rows.evaluate(a);
+    for (std::size_t c = 0; c < b.count; ++c) {
+      const ContactLists::Index k = b.entry[c];
+      const std::size_t i = b.row[c];
+      rows.write_back(c, a.states[k]);
+      const Vec3 force(b.fx[c], b.fy[c], b.fz[c]);
+      const Vec3 second_torque(b.t2x[c], b.t2y[c], b.t2z[c]);
+      a.slots[k].force = force;
+      a.slots[k].second_torque = second_torque;
+      a.touching[k] = 1;
+      a.force[i] += force;
+      a.torque[i] -= Vec3(b.t1x[c], b.t1y[c], b.t1z[c]);
+      const std::size_t j = b.partner[c];
+      if (j < end) {
+        a.force[j] -= force;
+        a.torque[j] -= second_torque;
+      }
+    }
+    b.count = 0;
+  };
+  for (std::size_t i = end; i-- > begin;) {
+    const Vec3 x_i = a.x[i];
+    const double R_i = a.radius[i], m_i = a.mass[i];
+    // The row's sums start here and are completed by flush, in entry order.
+    a.force[i] = m_i * g;
+    a.torque[i] = Vec3::Zero();
+    RowPairConstants row_pair(R_i, m_i);
+    const ContactLists::Index row_end = a.offsets[i + 1];
+    for (ContactLists::Index k = a.offsets[i]; k < row_end; ++k) {
+      const auto j = a.partner[k];
+      const Vec3 d = box.minimum_image(x_i - a.x[j]);
+      const double R_j = a.radius[j];
+      const double reach = R_i + R_j;
+      const double r2 = d.squaredNorm();
+      if (r2 >= reach * reach && !(Rows::can_bond && a.states[k].bond == BondState::intact)) {  // open, no bond
+        const double reach_with_skin = reach + skin;
+        release_entry(a.states[k], Rows::can_bond ? a.caches + k : nullptr, a.slots[k], a.touching[k],
+                      r2 >= reach_with_skin * reach_with_skin);
+        continue;
+      }
+      if (b.full()) flush();
+      row_pair.set_partner(R_j, a.mass[j]);
+      const std::size_t c = b.count++;
+      b.entry[c] = k;
+      b.row[c] = static_cast<std::uint32_t>(i);
+      b.partner[c] = j;
+      b.dx[c] = d.x();
+      b.dy[c] = d.y();
+      b.dz[c] = d.z();
+      b.r2[c] = r2;
+      b.reach[c] = reach;
+      b.radius_1[c] = R_i;
+      b.radius_2[c] = R_j;
+      b.effective_radius[c] = row_pair.effective_radius;
+      b.effective_mass[c] = row_pair.effective_mass;
+      const Vec3 relative_velocity = a.v[i] - a.v[j];
+      b.rvx[c] = relative_velocity.x();
+      b.rvy[c] = relative_velocity.y();
+      b.rvz[c] = relative_velocity.z();
+      b.w1x[c] = a.w[i].x();
+      b.w1y[c] = a.w[i].y();
+      b.w1z[c] = a.w[i].z();
+      b.w2x[c] = a.w[j].x();
+      b.w2y[c] = a.w[j].y();
+      b.w2z[c] = a.w[j].z();
+      b.cap[c] = a.cap ? std::min(a.cap[i], a.cap[j]) : kNoCap;
+      rows.gather(c, a.states[k]);
+    }
+  }
+  flush();
+}
+
 // Called inside a parallel region for the thread's block [begin, end): every
 // contact of its rows (pairs, then walls) into its own slot.
 template <class Normal>
@@ -516,11 +704,22 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
     return r;
   };
 
-  // Hertz–Mindlin: the same rows in batches (hertz_mindlin_rows), unless
-  // the slip energy is tracked.
-  constexpr bool batchable = std::is_same_v<Normal, HertzNormal>;
-  if (batchable && settings_.batch_contacts && !slip_rows) {
-    if constexpr (batchable) hertz_mindlin_rows(normal, interval, begin, end);
+  // The same rows in batches (batched_pair_rows), unless the slip energy is
+  // tracked: Hertz–Mindlin whole in the kernel, the dissipative families
+  // with their normal branch per contact.
+  if (settings_.batch_contacts && !slip_rows) {
+    if constexpr (std::is_same_v<Normal, HertzNormal>) {
+      HertzMindlinRows rows{
+          batch::HertzMindlinConstants::of(normal, law_, mu, interval, cap != nullptr), {}};
+      batched_pair_rows(rows, begin, end);
+    } else {
+      static_assert(Normal::tangential_rule == TangentialRule::dissipative && Normal::can_bond);
+      DissipativeRows<Normal> rows{
+          normal, bonding,
+          batch::DissipativeConstants::of(normal.effective_shear_modulus(), law_, mu, interval, cap != nullptr), {}};
+      batched_pair_rows(rows, begin, end);
+      breaks += rows.breaks;
+    }
   } else
   for (std::size_t i = end; i-- > begin;) {  // rows in descending order (the order of the sums, engine.h)
     // v[i] and w[i] are read where a contact touches, not held for the row:
@@ -615,129 +814,6 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
       bond_breaks_ += breaks;
     }
   }
-}
-
-// contact_forces' pair rows for Hertz–Mindlin without slip tracking: the
-// rows are scanned as in the scalar loop (open entries released there), the
-// touching contacts gathered into a batch (hertz_mindlin_batch.h) and
-// evaluated 2 to 8 at a time; then, in the order they were met, each result
-// goes to its history, its slot and its row's sums. The same operations on
-// every contact and the same order of every sum: the scalar loop's bits.
-void Engine::hertz_mindlin_rows(const HertzNormal& normal, double interval, std::size_t begin, std::size_t end) {
-  const FastBox box(settings_.box);
-  const double skin = settings_.skin;
-  const Vec3 g = settings_.gravity;
-  // The raw arrays (see contact_forces), in one struct.
-  struct {
-    const Vec3 *x, *v, *w;
-    const double *radius, *mass, *cap;
-    Vec3 *force, *torque;
-    const ContactLists::Index *offsets, *partner;
-    ContactState* states;
-    PairForce* slots;
-    std::uint8_t* touching;
-  } const a{particles_.position.data(),
-            particles_.velocity.data(),
-            particles_.angular_velocity.data(),
-            particles_.radius.data(),
-            particles_.mass.data(),
-            force_cap_.empty() ? nullptr : force_cap_.data(),
-            particles_.force.data(),
-            particles_.torque.data(),
-            &lists_.pair_begin_ref(),
-            lists_.partner_data(),
-            lists_.pair_state_data(),
-            pair_forces_.data(),
-            pair_touching_.data()};
-  const double E_star = normal.effective_modulus(), G_star = normal.effective_shear_modulus();
-  batch::HertzMindlinConstants constants;
-  constants.force_factor = 4.0 / 3.0 * E_star;  // HertzNormal::loading's roundings
-  constants.stiffness_factor = 2.0 * E_star;
-  constants.shear_factor = 8.0 * G_star;
-  constants.damping = law_.damping_coefficient();
-  constants.friction = settings_.particle_friction;
-  constants.interval = interval;
-  constants.capped = a.cap != nullptr;
-  batch::HertzMindlinBatch b;
-  const auto flush = [&] {
-    if (b.count == 0) return;
-    batch::evaluate(constants, b);
-    for (std::size_t c = 0; c < b.count; ++c) {
-      const ContactLists::Index k = b.entry[c];
-      const std::size_t i = b.row[c];
-      ContactState& state = a.states[k];
-      state.h_max = b.h_max[c];
-      state.tangential_force = Vec3(b.ftx[c], b.fty[c], b.ftz[c]);
-      state.tangential_stiffness = b.k_t[c];
-      const Vec3 force(b.fx[c], b.fy[c], b.fz[c]);
-      const Vec3 second_torque(b.t2x[c], b.t2y[c], b.t2z[c]);
-      a.slots[k].force = force;
-      a.slots[k].second_torque = second_torque;
-      a.touching[k] = 1;
-      a.force[i] += force;
-      a.torque[i] -= Vec3(b.t1x[c], b.t1y[c], b.t1z[c]);
-      const std::size_t j = b.partner[c];
-      if (j < end) {
-        a.force[j] -= force;
-        a.torque[j] -= second_torque;
-      }
-    }
-    b.count = 0;
-  };
-  for (std::size_t i = end; i-- > begin;) {
-    const Vec3 x_i = a.x[i];
-    const double R_i = a.radius[i], m_i = a.mass[i];
-    // The row's sums start here and are completed by flush, in entry order.
-    a.force[i] = m_i * g;
-    a.torque[i] = Vec3::Zero();
-    RowPairConstants row_pair(R_i, m_i);
-    const ContactLists::Index row_end = a.offsets[i + 1];
-    for (ContactLists::Index k = a.offsets[i]; k < row_end; ++k) {
-      const auto j = a.partner[k];
-      const Vec3 d = box.minimum_image(x_i - a.x[j]);
-      const double R_j = a.radius[j];
-      const double reach = R_i + R_j;
-      const double r2 = d.squaredNorm();
-      if (r2 >= reach * reach) {  // Hertz holds no bond open
-        const double reach_with_skin = reach + skin;
-        release_entry(a.states[k], nullptr, a.slots[k], a.touching[k], r2 >= reach_with_skin * reach_with_skin);
-        continue;
-      }
-      if (b.full()) flush();
-      row_pair.set_partner(R_j, a.mass[j]);
-      const std::size_t c = b.count++;
-      b.entry[c] = k;
-      b.row[c] = static_cast<std::uint32_t>(i);
-      b.partner[c] = j;
-      b.dx[c] = d.x();
-      b.dy[c] = d.y();
-      b.dz[c] = d.z();
-      b.r2[c] = r2;
-      b.reach[c] = reach;
-      b.radius_1[c] = R_i;
-      b.radius_2[c] = R_j;
-      b.effective_radius[c] = row_pair.effective_radius;
-      b.effective_mass[c] = row_pair.effective_mass;
-      const Vec3 relative_velocity = a.v[i] - a.v[j];
-      b.rvx[c] = relative_velocity.x();
-      b.rvy[c] = relative_velocity.y();
-      b.rvz[c] = relative_velocity.z();
-      b.w1x[c] = a.w[i].x();
-      b.w1y[c] = a.w[i].y();
-      b.w1z[c] = a.w[i].z();
-      b.w2x[c] = a.w[j].x();
-      b.w2y[c] = a.w[j].y();
-      b.w2z[c] = a.w[j].z();
-      b.cap[c] = a.cap ? std::min(a.cap[i], a.cap[j]) : kNoCap;
-      const ContactState& state = a.states[k];
-      b.h_max[c] = state.h_max;
-      b.ftx[c] = state.tangential_force.x();
-      b.fty[c] = state.tangential_force.y();
-      b.ftz[c] = state.tangential_force.z();
-      b.k_t[c] = state.tangential_stiffness;
-    }
-  }
-  flush();
 }
 
 // Called inside a parallel region, after the barrier that follows

@@ -79,10 +79,10 @@ struct EngineSettings {
   // bits either way; off: always the requested team (tests, timings).
   bool adaptive_team = false;
   TeamPolicySettings team_policy;
-  // Hertz–Mindlin without slip tracking: evaluate the touching pairs in
-  // batches, several contacts per vector operation (hertz_mindlin_batch.h).
-  // The same bits as the scalar loop (off: the scalar loop, for the tests
-  // that compare both).
+  // Without slip tracking: evaluate the touching pairs in batches, several
+  // contacts per vector operation (pair_batch.h; Hertz–Mindlin and the
+  // dissipative families). The same bits as the scalar loop (off: the scalar
+  // loop, for the tests that compare both).
   bool batch_contacts = true;
 };
 
@@ -259,7 +259,8 @@ class Engine {
   void team_steps(long steps);
   template <class Normal>
   void contact_forces(const Normal& normal, double interval, std::size_t begin, std::size_t end);
-  void hertz_mindlin_rows(const HertzNormal& normal, double interval, std::size_t begin, std::size_t end);
+  template <class Rows>
+  void batched_pair_rows(Rows& rows, std::size_t begin, std::size_t end);
   template <class Then>
   void sum_forces(double kick, std::size_t begin, std::size_t end, const Then& then);
   void finish_evaluation();

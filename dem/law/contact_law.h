@@ -135,7 +135,7 @@ struct SpringRescale {
 };
 
 template <TangentialRule rule, bool can_bond>
-inline void tangential_update_for(const ContactPair& pair, const ContactKinematics& kin, double shear_modulus,
+[[gnu::always_inline]] inline void tangential_update_for(const ContactPair& pair, const ContactKinematics& kin, double shear_modulus,
                                   double damping_coefficient, double tension, ContactHistory& history,
                                   ContactResponse& r) {
   const Vec3& n = kin.normal;
@@ -237,7 +237,7 @@ inline double branch_power(double xi, double n) {
 // Normal force, branch and contact radius at approach h; updates h_max, the
 // cached branches and the bond. Returns the bond's tension (>= 0).
 template <class Normal>
-double normal_update(const Normal& normal, const ContactPair& pair, double h, ContactHistory& history,
+[[gnu::always_inline]] inline double normal_update(const Normal& normal, const ContactPair& pair, double h, ContactHistory& history,
                      ContactResponse& r) {
   const double R_star = pair.effective_radius;
   if constexpr (Normal::retraces_loading && !Normal::can_bond) {
