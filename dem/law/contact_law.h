@@ -30,6 +30,7 @@
 // h_max on the elastic and bonded branches of the other families (constant
 // per h_max, so the damping does not jump where the branch changes at speed).
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <variant>
 
@@ -227,12 +228,19 @@ template <TangentialRule rule, bool can_bond>
   r.tangential_cap = cap;
 }
 
-// xi^n for the unloading branch; the Thornton–Ning exponents without log/exp.
-inline double branch_power(double xi, double n) {
-  if (n == 1.5) return xi * std::sqrt(xi);
-  if (n == 0.5) return std::sqrt(xi);
-  return std::exp(n * std::log(xi));
-}
+// xi^n for the unloading branch; the Thornton–Ning exponents without log/exp,
+// others as exp(n ln xi) with ln xi taken once for both of a step's powers
+// (force and radius; the same numbers as taking it for each).
+struct BranchPower {
+  double xi, ln_xi = std::numeric_limits<double>::quiet_NaN();
+  explicit BranchPower(double x) : xi(x) {}
+  double operator()(double n) {
+    if (n == 1.5) return xi * std::sqrt(xi);
+    if (n == 0.5) return std::sqrt(xi);
+    if (ln_xi != ln_xi) ln_xi = std::log(xi);  // not yet taken (NaN)
+    return std::exp(n * ln_xi);
+  }
+};
 
 // Normal force, branch and contact radius at approach h; updates h_max, the
 // cached branches and the bond. Returns the bond's tension (>= 0).
@@ -302,9 +310,9 @@ template <class Normal>
       r.contact_radius = L.contact_radius;
       r.normal_stiffness = L.stiffness;
     } else {
-      const double xi = (h - U.residual_approach) / (U.h_max - U.residual_approach);
-      r.normal_force = U.force_max * branch_power(xi, U.force_exponent);
-      r.contact_radius = U.contact_radius_max * branch_power(xi, U.radius_exponent);
+      BranchPower power((h - U.residual_approach) / (U.h_max - U.residual_approach));
+      r.normal_force = U.force_max * power(U.force_exponent);
+      r.contact_radius = U.contact_radius_max * power(U.radius_exponent);
       r.normal_stiffness = U.force_exponent * r.normal_force / (h - U.residual_approach);
     }
     return 0;
