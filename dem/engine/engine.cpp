@@ -216,11 +216,13 @@ int Engine::team_size() const {
   return settings_.adaptive_team ? team_policy_.team(requested) : requested;
 }
 
-// Blocks of consecutive particles with about equal work: a particle costs its
-// pair row (forces; its contacts as body 2 are mostly summed there too) and
-// its walls, plus a fixed share for its own kick, drift and sum. (Weighing
-// the row's touching contacts twice more, from the carried histories, gave
-// no measurable change on 2 threads: 1.59x vs 1.47-1.68x, session 9.)
+// Blocks of consecutive particles with about equal work, as measured: a
+// particle costs its pair row (forces; its contacts as body 2 are mostly
+// summed there too) and its walls, plus a fixed share for its own kick,
+// drift and sum, and each thread's share of that follows its busy time.
+// (Weighing the row's touching contacts twice more, from the carried
+// histories, gave no measurable change on 2 threads: 1.59x vs 1.47-1.68x,
+// session 9.)
 void Engine::cut_rows(int threads) {
   const std::size_t n = particles_.size();
   const auto work_before = [&](std::size_t i) {  // work of particles [0, i)
@@ -228,23 +230,53 @@ void Engine::cut_rows(int threads) {
            2.0 * static_cast<double>(i);
   };
   const bool listed = lists_.built_for(n, walls_.size()) && lists_.transposed();
-  rows_of_thread_.assign(static_cast<std::size_t>(threads) + 1, n);
+  const auto team = static_cast<std::size_t>(threads);
+  // The model misses what differs between blocks (touching contacts, the
+  // cross-block sums of the later blocks, the master's serial totals), so
+  // each thread's share of it follows the time it was busy since the last
+  // cut: share / seconds is its speed on this work, and the new shares move
+  // towards the speeds' fractions. Any cut gives the same results.
+  if (work_share_.size() != team || busy_seconds_.size() != 8 * team) {
+    work_share_.assign(team, 1.0 / threads);
+  } else {
+    double speeds = 0;
+    bool timed = true;
+    for (std::size_t t = 0; t < team; ++t) {
+      timed = timed && busy_seconds_[8 * t] > 0;
+      speeds += work_share_[t] / busy_seconds_[8 * t];
+    }
+    if (timed) {
+      // Halfway to the speeds' fractions, each within half and 1.5 times an
+      // equal share (a thread descheduled for a while loses rows, not all).
+      double sum = 0;
+      for (std::size_t t = 0; t < team; ++t) {
+        const double share = 0.5 * work_share_[t] + 0.5 * (work_share_[t] / busy_seconds_[8 * t]) / speeds;
+        work_share_[t] = std::clamp(share, 0.5 / threads, 1.5 / threads);
+        sum += work_share_[t];
+      }
+      for (double& share : work_share_) share /= sum;
+    }
+  }
+  busy_seconds_.assign(8 * team, 0.0);
+  rows_of_thread_.assign(team + 1, n);
   rows_of_thread_[0] = 0;
   const double total = listed ? work_before(n) : static_cast<double>(n);
   std::size_t i = 0;
-  for (int t = 1; t < threads; ++t) {
-    // The first particle with at least t/threads of the work before it
-    // (work_before rises strictly: a bisection, not a pass over the rows).
-    const double target = total * t / threads;
+  double before = 0;
+  for (std::size_t t = 1; t < team; ++t) {
+    // The first particle with the shares of threads [0, t) of the work before
+    // it (work_before rises strictly: a bisection, not a pass over the rows).
+    before += work_share_[t - 1];
+    const double target = total * before;
     std::size_t past = n;
     while (i < past) {
       const std::size_t mid = i + (past - i) / 2;
       if ((listed ? work_before(mid) : static_cast<double>(mid)) < target) i = mid + 1;
       else past = mid;
     }
-    rows_of_thread_[static_cast<std::size_t>(t)] = i;
+    rows_of_thread_[t] = i;
   }
-  largest_step_.assign(8 * static_cast<std::size_t>(threads), 0.0);
+  largest_step_.assign(8 * team, 0.0);
 }
 
 std::pair<std::size_t, std::size_t> Engine::my_rows() const {
@@ -344,6 +376,13 @@ void Engine::team_steps(long steps) {
       const int threads = omp_get_num_threads();
       const int me = omp_get_thread_num();
       const Vec3* x_built = lists_.built_for(n, walls_.size()) ? lists_.position_at_build_data() : nullptr;
+      // This thread's busy time for cut_rows: from leaving a wait to the next.
+      auto busy_from = clock::now();
+      const auto wait = [&] {
+        busy_seconds_[8 * static_cast<std::size_t>(me)] += seconds_since(busy_from);
+        barrier_.wait(threads);
+        busy_from = clock::now();
+      };
       for (long s = 0; s < steps; ++s) {
         {  // the drift, and whether the lists must be rebuilt
           if (s == 0) {  // later steps' kick and drift are fused into the step before's sums
@@ -352,7 +391,7 @@ void Engine::team_steps(long steps) {
             for (std::size_t i = begin; i < end; ++i) kick_drift(i, largest_d2, x_built);
             largest_step_[8 * static_cast<std::size_t>(me)] = largest_d2;
           }
-          barrier_.wait(threads);
+          wait();
           // Every thread takes the same decision from the same numbers (no
           // second barrier to hand it round). A thread rewrites its maximum
           // only after the next barrier, when every thread has decided.
@@ -365,9 +404,10 @@ void Engine::team_steps(long steps) {
           }
           if (rebuild) {
             // On the team (no fork, no libgomp barrier): new lists, slots and blocks.
-            rebuild_on_team();
+            rebuild_on_team();  // cuts new blocks and restarts the busy times
             std::tie(begin, end) = my_rows();
             x_built = lists_.position_at_build_data();
+            busy_from = clock::now();
             if (me == 0) {
               phase_seconds_.rebuild += seconds_since(t0);
               t0 = clock::now();
@@ -375,7 +415,7 @@ void Engine::team_steps(long steps) {
           }
         }
         contact_forces(normal, dt, begin, end);
-        barrier_.wait(threads);
+        wait();
         const bool next = s + 1 < steps;
         if (me == 0) {
           // The step's totals while the team sums: they read the slots only.
@@ -720,66 +760,67 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
       batched_pair_rows(rows, begin, end);
       breaks += rows.breaks;
     }
-  } else
-  for (std::size_t i = end; i-- > begin;) {  // rows in descending order (the order of the sums, engine.h)
-    // v[i] and w[i] are read where a contact touches, not held for the row:
-    // most rows have few touching entries, and held they were spilled.
-    const Vec3 x_i = x[i];
-    const double R_i = radius[i], m_i = mass[i];
-    // Body 1's sums in row order (skipping a zero entry adds nothing).
-    Vec3 F_i = m_i * g;
-    Vec3 T_i = Vec3::Zero();
-    double slip_i = 0;
-    RowPairConstants row_pair(R_i, m_i);
-    const ContactLists::Index row_end = offsets[i + 1];
-    for (ContactLists::Index k = offsets[i]; k < row_end; ++k) {
-      const auto j = partner[k];
-      ContactState& state = states[k];
-      const Vec3 d = box.minimum_image(x_i - x[j]);
-      const double R_j = radius[j];
-      const double reach = R_i + R_j;
-      const double r2 = d.squaredNorm();
-      if (r2 >= reach * reach && !held_open(state)) {
-        const double reach_with_skin = reach + skin;
-        release_entry(state, cached ? caches + k : nullptr, slots[k], touching[k],
-                      r2 >= reach_with_skin * reach_with_skin);  // gap >= skin, without a square root
-        continue;
+  } else {
+    for (std::size_t i = end; i-- > begin;) {  // rows in descending order (the order of the sums, engine.h)
+      // v[i] and w[i] are read where a contact touches, not held for the row:
+      // most rows have few touching entries, and held they were spilled.
+      const Vec3 x_i = x[i];
+      const double R_i = radius[i], m_i = mass[i];
+      // Body 1's sums in row order (skipping a zero entry adds nothing).
+      Vec3 F_i = m_i * g;
+      Vec3 T_i = Vec3::Zero();
+      double slip_i = 0;
+      RowPairConstants row_pair(R_i, m_i);
+      const ContactLists::Index row_end = offsets[i + 1];
+      for (ContactLists::Index k = offsets[i]; k < row_end; ++k) {
+        const auto j = partner[k];
+        ContactState& state = states[k];
+        const Vec3 d = box.minimum_image(x_i - x[j]);
+        const double R_j = radius[j];
+        const double reach = R_i + R_j;
+        const double r2 = d.squaredNorm();
+        if (r2 >= reach * reach && !held_open(state)) {
+          const double reach_with_skin = reach + skin;
+          release_entry(state, cached ? caches + k : nullptr, slots[k], touching[k],
+                        r2 >= reach_with_skin * reach_with_skin);  // gap >= skin, without a square root
+          continue;
+        }
+        const double distance = std::sqrt(r2);
+        const double h = reach - distance;
+        // d / distance, not d * (1 / distance): one division instead of three,
+        // but not the same bits, and the last step's punch force of the
+        // benchmark (a chaotic packing) moved from -2.06 % to -5.15 % of
+        // LIGGGHTS's at 20 000 steps (limit 5 %).
+        const Vec3 n_ij = d / distance;
+        row_pair.set_partner(R_j, mass[j]);
+        // ContactPair::particles, spelt out so that it inlines.
+        // A fractured granule bonds no more (cap pointer only set once one has).
+        const ContactPair pair{row_pair.effective_radius, row_pair.effective_mass, mu,
+                               bonding && (!cap || (cap[i] == kNoCap && cap[j] == kNoCap))};
+        const ContactKinematics kin =
+            contact_kinematics(h, n_ij, v[i] - v[j], R_i - 0.5 * h, w[i], R_j - 0.5 * h, w[j], interval);
+        ContactResponse r = evaluate_contact(pair, kin, state, cached ? caches + k : nullptr);
+        if constexpr (Normal::can_bond) breaks += r.bond_broke;
+        if (cap) cap_force(r, std::min(cap[i], cap[j]));
+        slip_i += r.slip_energy;
+        PairForce& out = slots[k];
+        touching[k] = 1;
+        const Vec3 force = r.normal_force * n_ij + r.tangential_force;
+        const Vec3 normal_cross_force = n_ij.cross(r.tangential_force);
+        const double half_approach = 0.5 * h;
+        out.force = force;
+        out.second_torque = (R_j - half_approach) * normal_cross_force;
+        F_i += force;
+        T_i -= (R_i - half_approach) * normal_cross_force;
+        if (j < end) {  // body 2 in this block: its row is summed, its other contacts follow
+          force_out[j] -= force;
+          torque_out[j] -= out.second_torque;
+        }
       }
-      const double distance = std::sqrt(r2);
-      const double h = reach - distance;
-      // d / distance, not d * (1 / distance): one division instead of three,
-      // but not the same bits, and the last step's punch force of the
-      // benchmark (a chaotic packing) moved from -2.06 % to -5.15 % of
-      // LIGGGHTS's at 20 000 steps (limit 5 %).
-      const Vec3 n_ij = d / distance;
-      row_pair.set_partner(R_j, mass[j]);
-      // ContactPair::particles, spelt out so that it inlines.
-      // A fractured granule bonds no more (cap pointer only set once one has).
-      const ContactPair pair{row_pair.effective_radius, row_pair.effective_mass, mu,
-                             bonding && (!cap || (cap[i] == kNoCap && cap[j] == kNoCap))};
-      const ContactKinematics kin =
-          contact_kinematics(h, n_ij, v[i] - v[j], R_i - 0.5 * h, w[i], R_j - 0.5 * h, w[j], interval);
-      ContactResponse r = evaluate_contact(pair, kin, state, cached ? caches + k : nullptr);
-      if constexpr (Normal::can_bond) breaks += r.bond_broke;
-      if (cap) cap_force(r, std::min(cap[i], cap[j]));
-      slip_i += r.slip_energy;
-      PairForce& out = slots[k];
-      touching[k] = 1;
-      const Vec3 force = r.normal_force * n_ij + r.tangential_force;
-      const Vec3 normal_cross_force = n_ij.cross(r.tangential_force);
-      const double half_approach = 0.5 * h;
-      out.force = force;
-      out.second_torque = (R_j - half_approach) * normal_cross_force;
-      F_i += force;
-      T_i -= (R_i - half_approach) * normal_cross_force;
-      if (j < end) {  // body 2 in this block: its row is summed, its other contacts follow
-        force_out[j] -= force;
-        torque_out[j] -= out.second_torque;
-      }
+      force_out[i] = F_i;
+      torque_out[i] = T_i;
+      if (slip_rows) slip_rows[i] = slip_i;
     }
-    force_out[i] = F_i;
-    torque_out[i] = T_i;
-    if (slip_rows) slip_rows[i] = slip_i;
   }
 
   for (std::size_t i = begin; i < end; ++i) {

@@ -292,6 +292,11 @@ class Engine {
   std::vector<std::uint32_t> original_index_;  // empty: not renumbered
   std::vector<std::size_t> rows_of_thread_;  // thread t: particles [t], [t + 1)
   std::vector<double> largest_step_;  // per thread, 8 apart (own cache line): squared drift from the build
+  // The cut's measured correction (cut_rows): each thread's share of the
+  // modelled work, and its busy seconds (not waiting) since the last cut,
+  // 8 apart. Timing only ever moves the cut, never a result.
+  std::vector<double> work_share_;
+  std::vector<double> busy_seconds_;
   TeamBarrier barrier_;  // the team's waits inside step()/run()/evaluate()
   PhaseSeconds phase_seconds_;
   TeamPolicy team_policy_;

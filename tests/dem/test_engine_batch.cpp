@@ -368,9 +368,10 @@ TEST_P(EngineBatchRows, GiveTheScalarLoopsBitsOnAnyTeam) {
     EXPECT_LE(largest, kCap * (1 + 1e-12));
   }
 }
-INSTANTIATE_TEST_SUITE_P(Families, EngineBatchRows, ::testing::Values(0, 1, 2), [](const auto& info) {
-  return std::string(info.param == 0 ? "HertzMindlin" : info.param == 1 ? "ElasticPlasticAdhesive" : "Tabulated");
-});
+std::string family_name(const ::testing::TestParamInfo<int>& family) {
+  return family.param == 0 ? "HertzMindlin" : family.param == 1 ? "ElasticPlasticAdhesive" : "Tabulated";
+}
+INSTANTIATE_TEST_SUITE_P(Families, EngineBatchRows, ::testing::Values(0, 1, 2), family_name);
 
 }  // namespace
 }  // namespace greenbody::dem

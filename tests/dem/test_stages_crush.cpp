@@ -335,7 +335,7 @@ fs::path compact_with_moved_granules(const fs::path& compact, const std::string&
   const config::Case c = tiny_compaction({"compact.target_relative_density=0.5"});
   Engine e(make_contact_law(c), Particles{}, std::vector<Wall>{}, die_engine_settings(c, 1e-30, Vec3::Zero()));
   const fs::path state = dir / "state" / "eject.ckpt";
-  const stages::CheckpointHeader h = stages::read_checkpoint(state, {"compact", "", "", {}}, nullptr, nullptr, &e);
+  const stages::CheckpointHeader h = stages::read_checkpoint(state, {"compact", "", "", {}, {}}, nullptr, nullptr, &e);
   for (std::size_t k = 0; k < moved.size(); ++k) e.particles().position[moved[k]] = where[k];
   e.replace_walls(std::vector<Wall>(e.walls()));  // rebuilds the lists for the new positions
   const stages::CurveTable no_rows({"t"}, "");
@@ -360,7 +360,7 @@ TEST(StagesCrush, ProtrudingTowerIsPushedInAndTheStrainCountsFromTheBulkFace) {
   const fs::path& compact = tiny_compact();
   const config::Case c = tiny_compaction({"compact.target_relative_density=0.5"});
   Engine e(make_contact_law(c), Particles{}, std::vector<Wall>{}, die_engine_settings(c, 1e-30, Vec3::Zero()));
-  stages::read_checkpoint(compact / "state" / "eject.ckpt", {"compact", "", "", {}}, nullptr, nullptr, &e);
+  stages::read_checkpoint(compact / "state" / "eject.ckpt", {"compact", "", "", {}, {}}, nullptr, nullptr, &e);
   const Particles& P = e.particles();
   const ContactLists& L = e.lists();
   std::vector<int> bonds(P.size(), 0);
