@@ -16,20 +16,10 @@
 
 #include "dem/engine/pair_batch.h"
 
-namespace greenbody::dem {
-class ContactLaw;
-}  // namespace greenbody::dem
-
 namespace greenbody::dem::batch {
 
-struct DissipativeConstants {
-  double shear_factor = 0;  // 8 G*: k_t = 8 G* a_t
-  double damping = 0;       // the law's damping coefficient (0: none)
-  double friction = 0;      // Coulomb coefficient mu
-  double interval = 0;      // the step: tangential increment = interval x v_t
-  bool capped = false;      // the batch carries fracture caps (cap[])
-  static DissipativeConstants of(double effective_shear_modulus, const ContactLaw& law, double friction,
-                                 double interval, bool capped);
+struct DissipativeConstants : StepConstants {
+  double shear_factor = 0;  // 8 G*: k_t = 8 G* a_t (tangential_update_for's rounding)
 };
 
 struct DissipativeBatch : PairBatch<64> {  // ~22 KB

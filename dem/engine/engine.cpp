@@ -748,15 +748,13 @@ void Engine::contact_forces(const Normal& normal, double interval, std::size_t b
   // tracked: Hertz–Mindlin whole in the kernel, the dissipative families
   // with their normal branch per contact.
   if (settings_.batch_contacts && !slip_rows) {
+    const batch::StepConstants step{law_.damping_coefficient(), mu, interval, cap != nullptr};
     if constexpr (std::is_same_v<Normal, HertzNormal>) {
-      HertzMindlinRows rows{
-          batch::HertzMindlinConstants::of(normal, law_, mu, interval, cap != nullptr), {}};
+      HertzMindlinRows rows{batch::HertzMindlinConstants::of(normal, step), {}};
       batched_pair_rows(rows, begin, end);
     } else {
       static_assert(Normal::tangential_rule == TangentialRule::dissipative && Normal::can_bond);
-      DissipativeRows<Normal> rows{
-          normal, bonding,
-          batch::DissipativeConstants::of(normal.effective_shear_modulus(), law_, mu, interval, cap != nullptr), {}};
+      DissipativeRows<Normal> rows{normal, bonding, {step, 8.0 * normal.effective_shear_modulus()}, {}};
       batched_pair_rows(rows, begin, end);
       breaks += rows.breaks;
     }

@@ -2,20 +2,16 @@
 // itself: kernels/hertz_mindlin.cpp).
 #include "dem/engine/hertz_mindlin_batch.h"
 
-#include "dem/law/contact_law.h"
+#include "dem/law/normal_models.h"
 
 namespace greenbody::dem::batch {
 
-HertzMindlinConstants HertzMindlinConstants::of(const HertzNormal& normal, const ContactLaw& law, double friction,
-                                                double interval, bool capped) {
+HertzMindlinConstants HertzMindlinConstants::of(const HertzNormal& normal, const StepConstants& step) {
   HertzMindlinConstants c;
+  static_cast<StepConstants&>(c) = step;
   c.force_factor = 4.0 / 3.0 * normal.effective_modulus();  // HertzNormal::loading's roundings
   c.stiffness_factor = 2.0 * normal.effective_modulus();
   c.shear_factor = 8.0 * normal.effective_shear_modulus();
-  c.damping = law.damping_coefficient();
-  c.friction = friction;
-  c.interval = interval;
-  c.capped = capped;
   return c;
 }
 

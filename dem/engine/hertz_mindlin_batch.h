@@ -13,23 +13,17 @@
 #include "dem/engine/pair_batch.h"
 
 namespace greenbody::dem {
-class ContactLaw;
 class HertzNormal;
 }  // namespace greenbody::dem
 
 namespace greenbody::dem::batch {
 
 // The law's numbers, the same roundings as HertzNormal and ContactLaw.
-struct HertzMindlinConstants {
+struct HertzMindlinConstants : StepConstants {
   double force_factor = 0;      // (4/3) E*: F = ((4/3) E* a) h
   double stiffness_factor = 0;  // 2 E*: k_n = 2 E* a
   double shear_factor = 0;      // 8 G*: k_t = 8 G* a
-  double damping = 0;           // the law's damping coefficient (0: none)
-  double friction = 0;          // Coulomb coefficient mu
-  double interval = 0;          // the step: tangential increment = interval x v_t
-  bool capped = false;          // the batch carries fracture caps (cap[])
-  static HertzMindlinConstants of(const HertzNormal& normal, const ContactLaw& law, double friction,
-                                  double interval, bool capped);
+  static HertzMindlinConstants of(const HertzNormal& normal, const StepConstants& step);
 };
 
 // The pair's inputs and outputs (pair_batch.h) and its history, which the

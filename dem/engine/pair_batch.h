@@ -17,6 +17,14 @@
 
 namespace greenbody::dem::batch {
 
+// What every kernel takes besides its family's numbers.
+struct StepConstants {
+  double damping = 0;   // the law's damping coefficient (0: none)
+  double friction = 0;  // Coulomb coefficient mu
+  double interval = 0;  // the step: tangential increment = interval x v_t
+  bool capped = false;  // the batch carries fracture caps (cap[])
+};
+
 template <std::size_t N>
 struct PairBatch {
   static constexpr std::size_t capacity = N;  // a multiple of every lane count

@@ -111,7 +111,8 @@ bool same_force_and_torques(const Batch& in, const Batch& out, std::size_t c, co
 }
 
 batch::HertzMindlinConstants constants_of(const ContactLaw& law, double interval, bool capped) {
-  return batch::HertzMindlinConstants::of(std::get<HertzNormal>(law.normal()), law, 0.58, interval, capped);
+  return batch::HertzMindlinConstants::of(std::get<HertzNormal>(law.normal()),
+                                          {law.damping_coefficient(), 0.58, interval, capped});
 }
 
 // Every width the CPU has against the scalar law (ContactLaw::evaluate) with
@@ -253,9 +254,9 @@ TEST(EngineBatch, DissipativeKernelGivesTheScalarLawsBitsOnEveryWidth) {
               broke_in_normal[c] = batch::normal_branch_into(normal, pairs[c], b.reach[c] - std::sqrt(b.r2[c]),
                                                              law.damping_coefficient() > 0, batched[c], b, c);
             }
-            batch::evaluate_on(lanes, batch::DissipativeConstants::of(normal.effective_shear_modulus(), law, 0.58, dt,
-                                                                      capped),
-                               b);
+            const batch::DissipativeConstants constants{{law.damping_coefficient(), 0.58, dt, capped},
+                                                        8.0 * normal.effective_shear_modulus()};
+            batch::evaluate_on(lanes, constants, b);
             int differ = 0, sliding = 0, capped_seen = 0, breaks = 0;
             int branches[4] = {0, 0, 0, 0};
             for (std::size_t c = 0; c < b.count; ++c) {
