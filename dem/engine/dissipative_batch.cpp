@@ -2,6 +2,8 @@
 // kernels/dissipative.cpp).
 #include "dem/engine/dissipative_batch.h"
 
+#include "dem/engine/lane_dispatch.h"
+
 
 namespace greenbody::dem::batch {
 

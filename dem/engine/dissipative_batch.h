@@ -23,6 +23,7 @@ struct DissipativeConstants : StepConstants {
 };
 
 struct DissipativeBatch : PairBatch<64> {  // ~22 KB
+  DissipativeBatch() {}  // unconstructed, as PairBatch (not an aggregate: `{}` would zero 22 KB)
   // From the normal branch (the engine, per contact): the normal force
   // before damping, the stiffness its damping uses (evaluate_with; 0: none),
   // the shear radius a_t (the bonded radius while bonded) and, while bonded,
@@ -40,7 +41,7 @@ struct DissipativeBatch : PairBatch<64> {  // ~22 KB
 
 // The kernel on the batch's contacts (count > 0), on the widest vectors the CPU has.
 void evaluate(const DissipativeConstants& constants, DissipativeBatch& batch);
-// The same on `lanes` = 2, 4 or 8 (if lanes_available), for the tests.
+// The same on `lanes` = 2, 4 or 8 (if lanes_available, lane_dispatch.h), for the tests.
 void evaluate_on(std::size_t lanes, const DissipativeConstants& constants, DissipativeBatch& batch);
 // The kernel of each width (kernels/dissipative.cpp, one object file per ISA).
 void dissipative_kernel(Lanes<2>, const DissipativeConstants& constants, DissipativeBatch& batch);

@@ -246,8 +246,9 @@ void Engine::cut_rows(int threads) {
       speeds += work_share_[t] / busy_seconds_[8 * t];
     }
     if (timed) {
-      // Halfway to the speeds' fractions, each within half and 1.5 times an
-      // equal share (a thread descheduled for a while loses rows, not all).
+      // Halfway to the speeds' fractions, each held within half and 1.5
+      // times an equal share before the shares are scaled to sum 1 (a
+      // thread descheduled for a while loses rows, not all of them).
       double sum = 0;
       for (std::size_t t = 0; t < team; ++t) {
         const double share = 0.5 * work_share_[t] + 0.5 * (work_share_[t] / busy_seconds_[8 * t]) / speeds;
@@ -442,6 +443,7 @@ void Engine::team_steps(long steps) {
           t0 = clock::now();
         }
       }
+      busy_seconds_[8 * static_cast<std::size_t>(me)] += seconds_since(busy_from);  // the last sums
     }
   });
 }

@@ -2,6 +2,8 @@
 // itself: kernels/hertz_mindlin.cpp).
 #include "dem/engine/hertz_mindlin_batch.h"
 
+#include "dem/engine/lane_dispatch.h"
+
 #include "dem/law/normal_models.h"
 
 namespace greenbody::dem::batch {

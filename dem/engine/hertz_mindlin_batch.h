@@ -29,12 +29,13 @@ struct HertzMindlinConstants : StepConstants {
 // The pair's inputs and outputs (pair_batch.h) and its history, which the
 // kernel overwrites in place.
 struct HertzMindlinBatch : PairBatch<64> {  // ~17 KB, in L1
+  HertzMindlinBatch() {}  // unconstructed, as PairBatch (not an aggregate: `{}` would zero 17 KB)
   alignas(64) double h_max[capacity], ftx[capacity], fty[capacity], ftz[capacity], k_t[capacity];
 };
 
 // Evaluates the batch's contacts (count > 0) on the widest vectors the CPU has.
 void evaluate(const HertzMindlinConstants& constants, HertzMindlinBatch& batch);
-// The same on `lanes` = 2, 4 or 8 (if lanes_available), for the tests that
+// The same on `lanes` = 2, 4 or 8 (if lanes_available, lane_dispatch.h), for the tests that
 // compare every width.
 void evaluate_on(std::size_t lanes, const HertzMindlinConstants& constants, HertzMindlinBatch& batch);
 // The kernel of each width (kernels/hertz_mindlin.cpp, one object file per ISA).

@@ -12,8 +12,6 @@
 // the chain is paid once per group of lanes.
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
-#include <string>
 
 namespace greenbody::dem::batch {
 
@@ -46,20 +44,9 @@ struct PairBatch {
   alignas(64) double t1x[N], t1y[N], t1z[N];
   alignas(64) double t2x[N], t2y[N], t2z[N];
 
+  PairBatch() {}  // the arrays are left unconstructed: the engine fills what it uses, per call
   bool full() const { return count == N; }
 };
-
-// Whether the CPU has vectors of `lanes` = 2 (always), 4 (AVX2) or 8 (AVX-512F and DQ) doubles.
-inline bool lanes_available(std::size_t lanes) {
-  if (lanes == 2) return true;
-  if (lanes == 4) return __builtin_cpu_supports("avx2");
-  if (lanes == 8) return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  return false;
-}
-inline std::size_t widest_lanes() {
-  static const std::size_t widest = lanes_available(8) ? 8 : lanes_available(4) ? 4 : 2;
-  return widest;
-}
 
 // The width as a type: each kernel is one overload per width, defined in its
 // own object file compiled for that ISA (kernels/, dem/CMakeLists.txt).
@@ -67,14 +54,5 @@ template <std::size_t W>
 struct Lanes {
   static constexpr std::size_t value = W;
 };
-// Calls run(Lanes<W>{}) for `lanes` = W = 2, 4 or 8; throws if the CPU lacks them.
-template <class Run>
-void on_lanes(std::size_t lanes, const char* kernel, const Run& run) {
-  if (!lanes_available(lanes))
-    throw std::invalid_argument(std::string(kernel) + ": no " + std::to_string(lanes) + "-lane vectors on this CPU");
-  if (lanes == 8) run(Lanes<8>{});
-  else if (lanes == 4) run(Lanes<4>{});
-  else run(Lanes<2>{});
-}
 
 }  // namespace greenbody::dem::batch

@@ -1,6 +1,6 @@
-// The batched Hertz–Mindlin kernel (dem/engine/hertz_mindlin_batch.h) against
-// the scalar law, contact by contact and width by width, and the engine's
-// batched rows against its scalar loop, bit for bit.
+// The batch kernels (dem/engine/hertz_mindlin_batch.h, dissipative_batch.h)
+// against the scalar law, contact by contact and width by width, and the
+// engine's batched rows against its scalar loop, bit for bit.
 #include <Eigen/Geometry>  // cross products
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -11,6 +11,7 @@
 
 #include "dem/engine/dissipative_normal.h"
 #include "dem/engine/hertz_mindlin_batch.h"
+#include "dem/engine/lane_dispatch.h"
 #include "test_engine_fixtures.h"
 
 namespace greenbody::dem {
@@ -216,11 +217,13 @@ DrivenContact random_history(const ContactLaw& law, const ContactPair& pair, dou
 // The dissipative-rule batch (normal_branch_into per contact, then the
 // kernel) on every width the CPU has against the scalar law
 // (ContactLaw::evaluate) and the engine's kinematics, arms and fracture cap:
-// the elastic–plastic adhesive preset and its tabulated law, with damping.
+// the elastic–plastic adhesive preset and its tabulated law, with damping
+// and without.
 TEST(EngineBatch, DissipativeKernelGivesTheScalarLawsBitsOnEveryWidth) {
-  const ContactLaw preset(ElasticPlasticAdhesiveNormal(example_parameters()), {0.5});
+  const ContactLaw damped(ElasticPlasticAdhesiveNormal(example_parameters()), {0.5});
+  const ContactLaw undamped(ElasticPlasticAdhesiveNormal(example_parameters()), {1.0});
   const double dt = 5e-8;
-  for (const ContactLaw& law : {preset, tabulated_from(preset)}) {
+  for (const ContactLaw& law : {damped, tabulated_from(damped), undamped}) {
     law.visit([&](const auto& normal) {
       using Normal = std::decay_t<decltype(normal)>;
       if constexpr (Normal::tangential_rule == TangentialRule::dissipative && Normal::can_bond) {
@@ -257,7 +260,7 @@ TEST(EngineBatch, DissipativeKernelGivesTheScalarLawsBitsOnEveryWidth) {
             const batch::DissipativeConstants constants{{law.damping_coefficient(), 0.58, dt, capped},
                                                         8.0 * normal.effective_shear_modulus()};
             batch::evaluate_on(lanes, constants, b);
-            int differ = 0, sliding = 0, capped_seen = 0, breaks = 0;
+            int differ = 0, sliding = 0, capped_seen = 0, breaks = 0, shear_breaks = 0, shear_breaks_in_tension = 0;
             int branches[4] = {0, 0, 0, 0};
             for (std::size_t c = 0; c < b.count; ++c) {
               const ContactKinematics kin = kinematics_of(input, c, dt);
@@ -270,7 +273,11 @@ TEST(EngineBatch, DissipativeKernelGivesTheScalarLawsBitsOnEveryWidth) {
               ContactHistory& mine = batched[c];
               mine.tangential_force = Vec3(b.ftx[c], b.fty[c], b.ftz[c]);
               mine.tangential_stiffness = b.k_t[c];
-              if (b.bond_broke[c] != 0) mine.bond = BondState::broken;
+              if (b.bond_broke[c] != 0) {
+                mine.bond = BondState::broken;
+                ++shear_breaks;
+                shear_breaks_in_tension += b.in_tension[c] != 0;
+              }
               const bool same = same_force_and_torques(input, b, c, kin, r) && history.h_max == mine.h_max &&
                                 history.tangential_force == mine.tangential_force &&
                                 history.tangential_stiffness == mine.tangential_stiffness &&
@@ -280,15 +287,19 @@ TEST(EngineBatch, DissipativeKernelGivesTheScalarLawsBitsOnEveryWidth) {
               differ += !same;
               if (!same) ADD_FAILURE() << law.family() << ", " << lanes << " lanes, contact " << c << " differs";
             }
-            std::printf("[ batch ] %s, %zu lanes%s: %d of %zu differ (branches separated %d, loading %d, "
-                        "unloading %d, tension %d; %d sliding, %d bonds broke, %d capped)\n",
-                        law.family().c_str(), lanes, capped ? ", capped" : "", differ, b.count, branches[0],
-                        branches[1], branches[2], branches[3], sliding, breaks, capped_seen);
+            std::printf("[ batch ] %s%s, %zu lanes%s: %d of %zu differ (branches separated %d, loading %d, "
+                        "unloading %d, tension %d; %d sliding, %d bonds broke, %d of them in shear, %d in "
+                        "shear while in tension; %d capped)\n",
+                        law.family().c_str(), law.damping_coefficient() > 0 ? "" : " undamped", lanes,
+                        capped ? ", capped" : "", differ, b.count, branches[0], branches[1], branches[2],
+                        branches[3], sliding, breaks, shear_breaks, shear_breaks_in_tension, capped_seen);
             EXPECT_EQ(differ, 0);
             // The random contacts cover each branch.
             for (const int n : branches) EXPECT_GT(n, 2);
             EXPECT_GT(sliding, 3);
-            EXPECT_GT(breaks, 0);
+            EXPECT_GT(shear_breaks, 0);             // the kernel's combined failure
+            EXPECT_GT(breaks, shear_breaks);        // and normal_update's in tension
+            EXPECT_GT(shear_breaks_in_tension, 0);  // the contact separates
             if (capped) {
               EXPECT_GT(capped_seen, 3);
             }

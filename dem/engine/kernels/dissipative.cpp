@@ -51,21 +51,22 @@ struct Kernel {
       if (c.damping > 0) damping = select(k_t > 0.0, ((-c.damping) * sqrt(k_t * m_star)) * k.v_t, damping);
 
       const V coulomb = c.friction * max(normal_force, V{});
-      V cap = coulomb;
+      V tangential_cap = coulomb;
       const M bonded = load<V>(b.bonded + g) != 0.0;
       const V f = load<V>(b.strength_fraction + g);
       const V ratio = min(load<V>(b.tension + g) / (f * load<V>(b.pull_off_force + g)), one);
-      cap = select(bonded & (f > 0.0), cap + (f * load<V>(b.tangential_strength + g)) * sqrt(1.0 - ratio * ratio),
-                   cap);
+      const V bonded_cap = (f * load<V>(b.tangential_strength + g)) * sqrt(1.0 - ratio * ratio);
+      tangential_cap = select(bonded & (f > 0.0), tangential_cap + bonded_cap, tangential_cap);
       // combined normal/shear failure of the bond; in tension the contact then separates
-      const M broke = bonded & (sqrt(dot(spring, spring)) > cap);
-      cap = select(broke, coulomb, cap);
+      const M broke = bonded & (sqrt(dot(spring, spring)) > tangential_cap);
+      tangential_cap = select(broke, coulomb, tangential_cap);
       V3 total = spring + damping;
       const V total2 = dot(total, total);
-      const M sliding = total2 > cap * cap;
-      total = select(sliding, total * (cap / sqrt(total2)), total);
+      const M sliding = total2 > tangential_cap * tangential_cap;
+      total = select(sliding, total * (tangential_cap / sqrt(total2)), total);
       const V stored2 = dot(spring, spring);
-      spring = select(sliding & (stored2 > cap * cap), spring * (cap / sqrt(stored2)), spring);
+      spring = select(sliding & (stored2 > tangential_cap * tangential_cap),
+                      spring * (tangential_cap / sqrt(stored2)), spring);
 
       // separated, or the bond broke in tension: no force, the spring forgotten
       const M gone = separated | (broke & (load<V>(b.in_tension + g) != 0.0));

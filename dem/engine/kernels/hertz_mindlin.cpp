@@ -33,7 +33,8 @@ struct Kernel {
       // evaluate_with: viscous normal damping on the current stiffness (liggghts rule)
       if (c.damping > 0)
         normal_force = select(normal_stiffness > 0.0,
-                              normal_force + (c.damping * sqrt(normal_stiffness * m_star)) * k.approach_rate, normal_force);
+                              normal_force + (c.damping * sqrt(normal_stiffness * m_star)) * k.approach_rate,
+                              normal_force);
 
       // tangential_update_for<liggghts, false>
       const V k_t = c.shear_factor * a;
